@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(balloon_catch VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BC_WERROR "Treat warnings as errors" OFF)
+option(BC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BC_BUILD_TESTS "Build the tests" ON)
+option(BC_BUILD_APP "Build the balloon command (needs OpenCV, CLI11, nlohmann-json)" ON)
+
+# One interface target carries the flags every project target is built with.
+add_library(bc_flags INTERFACE)
+target_compile_options(bc_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  # Reproducible floating point: no fused multiply-adds chosen differently by the compiler.
+  -ffp-contract=off)
+if(BC_WERROR)
+  target_compile_options(bc_flags INTERFACE -Werror)
+endif()
+if(BC_SANITIZE)
+  target_compile_options(bc_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(bc_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(box2d CONFIG REQUIRED)
+find_package(yaml-cpp CONFIG REQUIRED)
+if(NOT TARGET yaml-cpp::yaml-cpp)
+  add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
+endif()
+
+# Headers are included by their path from the repository root: "planning/model/wind_field.hpp".
+set(BC_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(planning)
+add_subdirectory(engine)
+# app/ holds bc_sim (the episode loop, no OpenCV) and, with BC_BUILD_APP, the renderer and command.
+add_subdirectory(app)
+if(BC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

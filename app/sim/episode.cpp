@@ -1,0 +1,162 @@
+#include "app/sim/episode.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace bc {
+namespace {
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+double nees(const Vec4& truth, const Vec4& estimate, const Mat4& cov) {
+  const Vec4 e = truth - estimate;
+  return e.dot(cov.ldlt().solve(e));
+}
+
+PlannerContext make_planner_context(const Scene& scene, const World& world, BalloonOnlyWorld& oracle_world) {
+  PlannerContext c;
+  c.dt = scene.dt;
+  c.ticks = scene.ticks();
+  c.robot = scene.robot;
+  c.wind = make_wind_field(scene);
+  c.map = make_balloon_map(scene);
+  c.observation_noise = scene.observation_noise;
+  c.phi_told = world.phi_told();
+  c.phi_noise = scene.wind.phi_noise;
+  c.turbulence = scene.wind.turbulence;
+  c.catch_radius = scene.catch_radius;
+  c.seed = world.seed();
+  c.phi_true = world.phi_true();
+  const double phi = world.phi_true();
+  c.rollout = [&oracle_world, phi](const Vec4& z, int ticks) { return oracle_world.rollout(z, phi, ticks); };
+  return c;
+}
+
+Episode::Episode(const Scene& scene, const EpisodeOptions& options)
+    : scene_(scene),
+      options_(options),
+      world_(std::make_unique<World>(scene_, options.seed)),
+      oracle_world_(std::make_unique<BalloonOnlyWorld>(scene_)) {
+  set_planner(options.planner);
+  tick_ms_.reserve(static_cast<std::size_t>(ticks()));
+}
+
+Episode::~Episode() = default;
+
+void Episode::set_planner(const std::string& name) {
+  planner_ = make_planner(name);
+  planner_->reset(make_planner_context(scene_, *world_, *oracle_world_));
+  planner_name_ = name;
+}
+
+TickRecord Episode::base_record() const {
+  TickRecord r;
+  r.tick = world_->tick();
+  r.t = r.tick * scene_.dt;
+  r.planner = planner_name_;
+  r.balloon = world_->balloon();
+  r.robot = world_->robot();
+  r.ee = world_->end_effector();
+  r.distance = world_->distance();
+  r.caught = world_->caught_at().has_value();
+  r.contacts = world_->contacts();
+  r.phi_told = world_->phi_told();
+  r.phi_true = world_->phi_true();
+  return r;
+}
+
+const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
+  record_ = base_record();
+  record_.mode = manual ? "manual" : "auto";
+
+  PlannerInput in;
+  in.tick = world_->tick();
+  in.observation = world_->observe();
+  in.robot = world_->robot();
+  if (planner_->needs_truth()) in.truth = world_->balloon();
+
+  debug_ = PlanDebug{};
+  const auto t0 = std::chrono::steady_clock::now();
+  Eigen::Vector4d u = planner_->plan(in, debug_);
+  const auto t1 = std::chrono::steady_clock::now();
+  const double ms = options_.measure_time ? std::chrono::duration<double, std::milli>(t1 - t0).count() : 0.0;
+  tick_ms_.push_back(ms);
+  if (manual) u = *manual;
+  u = clamp_control(scene_.robot, u);
+
+  record_.observation = in.observation;
+  record_.has_estimate = debug_.has_estimate;
+  record_.estimate = debug_.estimate;
+  record_.cov = debug_.cov;
+  record_.goal = debug_.goal;
+  if (options_.keep_particles) record_.particles = debug_.particles;
+  record_.ee_path = debug_.ee_path;
+  record_.control = u;
+  record_.tick_ms = ms;
+  if (debug_.observation_rejected) ++rejected_;
+  if (debug_.has_estimate) {
+    const double e = nees(record_.balloon, debug_.estimate, debug_.cov);
+    if (std::isfinite(e)) {
+      nees_sum_ += e;
+      ++nees_count_;
+    }
+  }
+
+  world_->step(u);
+  return record_;
+}
+
+TickRecord Episode::final_record() const {
+  TickRecord r = base_record();
+  // The last belief stays on screen at T; there is no observation or command for the final state.
+  r.observation = record_.observation;
+  r.has_estimate = record_.has_estimate;
+  r.estimate = record_.estimate;
+  r.cov = record_.cov;
+  r.goal = record_.goal;
+  r.particles = record_.particles;
+  r.ee_path = record_.ee_path;
+  r.mode = record_.mode;
+  return r;
+}
+
+EpisodeSummary Episode::summary() const {
+  EpisodeSummary s;
+  s.scene = scene_.name;
+  s.planner = planner_name_;
+  s.seed = options_.seed;
+  s.ticks = world_->tick();
+  s.epsilon = world_->distance();
+  s.success = s.epsilon <= scene_.catch_radius;
+  s.caught_at = world_->caught_at();
+  s.contacts = world_->contacts();
+  s.tick_ms_median = percentile(tick_ms_, 0.5);
+  s.tick_ms_p99 = percentile(tick_ms_, 0.99);
+  if (nees_count_ > 0) s.nees_mean = nees_sum_ / nees_count_;
+  s.observations_rejected = rejected_;
+  return s;
+}
+
+EpisodeSummary run_episode(const Scene& scene, const EpisodeOptions& options,
+                           const std::function<void(const TickRecord&)>& on_tick) {
+  Episode episode(scene, options);
+  while (!episode.done()) {
+    const TickRecord& r = episode.step();
+    if (on_tick) on_tick(r);
+  }
+  if (on_tick) on_tick(episode.final_record());
+  return episode.summary();
+}
+
+}  // namespace bc

@@ -1,0 +1,81 @@
+#pragma once
+// One fixed-tick loop for run, replay, eval and play (docs/architecture.md):
+//   observe -> estimate -> predict -> plan -> act -> wind + world step -> contacts and catch -> record.
+// Rendering and logging are done by the caller from the TickRecords this produces.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/sim/tick_record.hpp"
+#include "engine/scene.hpp"
+#include "engine/world.hpp"
+#include "planning/planners/planner.hpp"
+
+namespace bc {
+
+struct EpisodeOptions {
+  std::string planner = "ekf-pf";  // a name of planner_names()
+  std::uint64_t seed = 1;
+  bool keep_particles = true;      // copy the predictor's particles into the records (for drawing)
+  bool measure_time = true;        // wall-clock tick_ms; off gives 0 so logs are byte-reproducible
+};
+
+// The robot's knowledge of the episode, for a planner: built from the scene and the world's told phi.
+// The oracle's rollout runs on `oracle_world`, which must outlive the context's use.
+PlannerContext make_planner_context(const Scene& scene, const World& world, BalloonOnlyWorld& oracle_world);
+
+class Episode {
+ public:
+  // Throws std::invalid_argument (listing the names) for an unknown planner.
+  Episode(const Scene& scene, const EpisodeOptions& options);
+  ~Episode();
+
+  const Scene& scene() const { return scene_; }
+  const World& world() const { return *world_; }
+  int tick() const { return world_->tick(); }
+  int ticks() const { return world_->ticks(); }
+  bool done() const { return world_->done(); }
+  const std::string& planner_name() const { return planner_name_; }
+
+  // Switches the planner from this tick on; its filter starts afresh from the next observation.
+  void set_planner(const std::string& name);
+
+  // Runs one tick from state t and returns its record: the state t, the observation o(t), the
+  // planner's belief and plan, and the control u(t) it applied. With `manual`, that command
+  // (clamped to the limits) replaces the planner's, which still runs for its overlays.
+  const TickRecord& step(const std::optional<Eigen::Vector4d>& manual = std::nullopt);
+
+  // The record of the current state without stepping (at T: the final state, control zero).
+  TickRecord final_record() const;
+
+  // The episode's result so far (final once done()).
+  EpisodeSummary summary() const;
+
+ private:
+  TickRecord base_record() const;
+
+  Scene scene_;
+  EpisodeOptions options_;
+  std::unique_ptr<World> world_;
+  std::unique_ptr<BalloonOnlyWorld> oracle_world_;
+  std::unique_ptr<Planner> planner_;
+  std::string planner_name_;
+  PlanDebug debug_;
+  TickRecord record_;
+  std::vector<double> tick_ms_;
+  double nees_sum_ = 0.0;
+  int nees_count_ = 0;
+  int rejected_ = 0;
+};
+
+// Runs a whole episode headless and returns its summary; `on_tick` (if set) sees every record,
+// t = 0..T-1 and then the final state T.
+EpisodeSummary run_episode(const Scene& scene, const EpisodeOptions& options,
+                           const std::function<void(const TickRecord&)>& on_tick = {});
+
+// NEES of an estimate against the truth: (z - z_hat)^T Sigma^-1 (z - z_hat), by an LDLT solve.
+double nees(const Vec4& truth, const Vec4& estimate, const Mat4& cov);
+
+}  // namespace bc

@@ -1,0 +1,101 @@
+#pragma once
+// The ground-truth world: Box2D owns the bodies and contacts (walls, obstacles, robot base and links,
+// balloon); this class injects the wind force before each Box2D step and reads contacts after it.
+// No Box2D type appears here (pimpl), so users of the engine need no Box2D headers.
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "engine/scene.hpp"
+#include "planning/model/types.hpp"
+
+namespace bc {
+
+// Contacts that began, per pair type.
+struct ContactCounts {
+  int base_obstacle = 0;
+  int base_wall = 0;
+  int base_balloon = 0;
+  int link_balloon = 0;
+  int balloon_obstacle = 0;
+  int balloon_wall = 0;
+
+  int total() const;
+  int base_collisions() const { return base_obstacle + base_wall; }
+  ContactCounts& operator+=(const ContactCounts& o);
+};
+
+class World {
+ public:
+  // Builds the scene's world. The balloon's start (if `random`), the observation noise, the
+  // turbulence and phi_told each come from their own stream of `seed`.
+  World(const Scene& scene, std::uint64_t seed);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const Scene& scene() const;
+  std::uint64_t seed() const;
+  int tick() const;             // ticks stepped so far, 0..T
+  int ticks() const;            // T
+  bool done() const;            // tick() == T
+
+  Vec4 balloon() const;         // true z = [x, y, vx, vy]
+  Vec8 robot() const;           // x
+  Vec2 end_effector() const;    // FK_E(x)
+  double phi_true() const;
+  double phi_told() const;      // drawn once at construction
+
+  // o = z + N(0, sigma^2 I4), sigma = noise * |p_base - p_balloon|, from the observation stream.
+  // Call once per tick, before step().
+  Vec4 observe();
+  // Observation noise standard deviation at the current state.
+  double observation_sigma() const;
+
+  // One tick: clamps u to the limits, drives the robot, applies the wind force (and turbulence)
+  // to the balloon, steps Box2D by dt, counts the contacts that began and checks the catch.
+  void step(const Eigen::Vector4d& u);
+
+  // The distance from the end effector to the balloon centre now, d(tick()).
+  double distance() const;
+  // The first tick (0..T) with d <= catch_radius, if any.
+  std::optional<int> caught_at() const;
+  // Contacts that began during the last step, and since the start.
+  const ContactCounts& last_contacts() const;
+  const ContactCounts& contacts() const;
+
+  // A hash of the full simulated state (bodies' floats, robot state, tick), for determinism tests.
+  std::uint64_t state_hash() const;
+
+  // Test hooks: put the balloon or the robot in a given state (zero contacts, tick unchanged).
+  void set_balloon(const Vec4& z);
+  void set_robot(const Vec8& x);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The balloon alone in the scene's walls and obstacles, stepped by the same Box2D code and wind as
+// the World (no robot, no turbulence): the oracle's exact model of the future.
+class BalloonOnlyWorld {
+ public:
+  explicit BalloonOnlyWorld(const Scene& scene);
+  ~BalloonOnlyWorld();
+  BalloonOnlyWorld(const BalloonOnlyWorld&) = delete;
+  BalloonOnlyWorld& operator=(const BalloonOnlyWorld&) = delete;
+
+  // The balloon's state after `ticks` ticks from z under wind strength phi.
+  Vec4 rollout(const Vec4& z, double phi, int ticks);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The balloon's random start (`start: random`): position uniform in [0.5, size - 0.5] per axis,
+// rejecting points within 0.6 m of an obstacle centre or 1.0 m of the robot base; each velocity
+// component N(0, 0.2^2). Uses the start stream of `seed`.
+Vec4 draw_balloon_start(const Scene& scene, std::uint64_t seed);
+
+}  // namespace bc

@@ -1,0 +1,19 @@
+#pragma once
+// What the robot knows of the map (the paper's M) for its model of the balloon: the world rectangle
+// with walls on its borders and the obstacle rectangles the balloon bounces off.
+#include <vector>
+
+#include "planning/model/types.hpp"
+
+namespace bc {
+
+struct BalloonMap {
+  Vec2 world_size = Vec2(6.0, 6.0);  // m; origin at the bottom-left corner, walls around
+  std::vector<Rect> obstacles;       // axis-aligned rectangles
+  double balloon_radius = 0.125;     // m
+  double restitution = 0.5;          // of the balloon's contacts with obstacles and walls; no friction
+  bool collide_obstacles = true;     // whether the balloon meets the obstacles at all
+  bool collide_walls = true;         // whether the balloon meets the walls at all
+};
+
+}  // namespace bc

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per area, from every tests/<area>/*.cpp, so that adding a test file needs no edit
+# here. Areas that need no OpenCV stay in binaries that do not link it (each OpenCV-linked process
+# costs about 0.3 s to start).
+function(bc_test_area area)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${area}_tests ${srcs})
+  target_link_libraries(${area}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main bc_flags)
+  target_include_directories(${area}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${area}_tests PRIVATE
+    BC_SOURCE_DIR="${BC_ROOT}" BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${area}_tests WORKING_DIRECTORY ${BC_ROOT} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+bc_test_area(model bc_model)
+bc_test_area(engine bc_engine)
+bc_test_area(estimation bc_estimation bc_engine)
+bc_test_area(control bc_control)
+bc_test_area(planners bc_sim)
+bc_test_area(sim bc_sim)
+if(BC_BUILD_APP)
+  bc_test_area(app bc_app)
+endif()
