@@ -9,7 +9,7 @@ int Scene::ticks() const { return static_cast<int>(std::lround(duration / dt)); 
 Scene paper_scene() {
   Scene s;
   s.name = "paper";
-  for (const Vec2 c : {Vec2(2.0, 2.0), Vec2(4.0, 2.0), Vec2(2.0, 4.0), Vec2(4.0, 4.0)}) {
+  for (const Vec2& c : {Vec2(2.0, 2.0), Vec2(4.0, 2.0), Vec2(2.0, 4.0), Vec2(4.0, 4.0)}) {
     s.obstacles.push_back(Rect{c, Vec2(0.4, 0.4)});
   }
   return s;

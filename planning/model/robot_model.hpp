@@ -16,6 +16,10 @@ struct RobotParams {
   Vec2 links = Vec2(0.5, 0.5);           // link lengths, m
   double max_base_accel = 2.0;           // |u_i| limit for i = 0, 1, m/s^2
   double max_joint_accel = 6.0;          // |u_i| limit for i = 2, 3, rad/s^2
+  // The open gripper at the tip of link 2 (the paper's hollow-square end effector), m: along this
+  // last stretch the link has no collision shape, so a caught balloon can sit at the end effector
+  // instead of being knocked away by the link that brought it there.
+  double gripper = 0.2;
 };
 
 // The state at rest at the configured start.

@@ -1,0 +1,48 @@
+#include "planning/planners/goal_reacher.hpp"
+
+#include <algorithm>
+
+namespace bc {
+
+IlqrSettings GoalReacherSettings::default_ilqr_settings() {
+  IlqrSettings s;
+  s.max_solve_time = 0.0;
+  return s;
+}
+
+GoalReacher::GoalReacher(const GoalReacherSettings& settings) : settings_(settings) {}
+
+void GoalReacher::reset(const PlannerContext& context) {
+  ticks_ = context.ticks;
+  IlqrSettings ilqr = settings_.ilqr;
+  ilqr.dt = context.dt;
+  solver_ = std::make_unique<IlqrSolver>(context.robot, context.map.obstacles, context.map.world_size, ilqr,
+                                         std::max(context.ticks, 1));
+  plan_.clear();
+  plan_.reserve(static_cast<std::size_t>(std::max(context.ticks, 1)));
+  failures_ = 0;
+}
+
+Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug) {
+  const int horizon = std::max(ticks_ - tick, 1);
+  // The previous plan started one tick ago: drop its first control.
+  if (!plan_.empty()) shift_plan(plan_, horizon);
+  const bool restart = settings_.restart_every > 0 && tick % settings_.restart_every == 0;
+  const IlqrResult& r = restart ? solver_->solve_multistart(x, goal, horizon, plan_, settings_.multistart)
+                                : solver_->solve(x, goal, horizon, plan_);
+  debug.solver_iterations = r.iterations;
+  debug.solver_converged = r.converged;
+  debug.plan_cost = r.cost;
+  if (r.failed) {
+    // Keep the previous plan (already shifted); with none, brake.
+    ++failures_;
+    if (plan_.empty()) plan_.assign(static_cast<std::size_t>(horizon), Vec4::Zero());
+  } else {
+    plan_.assign(solver_->controls().begin(), solver_->controls().end());
+    debug.ee_path.assign(solver_->end_effector_path().begin(), solver_->end_effector_path().end());
+  }
+  debug.goal = goal;
+  return plan_.front();
+}
+
+}  // namespace bc

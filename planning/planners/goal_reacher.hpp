@@ -1,0 +1,43 @@
+#pragma once
+// The part every planner shares: given a goal for the end effector at the final tick T, plan the
+// robot's accelerations with control-limited iLQR over the ticks left (a shrinking horizon), warm-
+// started from the previous tick's plan shifted by one tick, with a multi-start from sideways
+// detours every few ticks (the escape from the obstacle hinge's local minimum). A failed solve keeps
+// the previous plan, shifted.
+#include <memory>
+#include <vector>
+
+#include "planning/control/ilqr.hpp"
+#include "planning/planners/planner.hpp"
+
+namespace bc {
+
+struct GoalReacherSettings {
+  IlqrSettings ilqr = default_ilqr_settings();
+  MultiStartSettings multistart;  // detour guesses tried on restart ticks
+  int restart_every = 10;         // ticks between multi-start solves (tick 0 is one)
+
+  // The solver's defaults with the wall-clock cap off: a cap that binds makes the result depend on
+  // the machine's speed, and the project promises the same bits for the same seed.
+  static IlqrSettings default_ilqr_settings();
+};
+
+class GoalReacher {
+ public:
+  explicit GoalReacher(const GoalReacherSettings& settings = GoalReacherSettings{});
+
+  void reset(const PlannerContext& context);
+  // u(t) that brings FK_E(x(T)) to `goal`; fills the plan fields of `debug`.
+  Vec4 act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug);
+
+  int failures() const { return failures_; }
+
+ private:
+  GoalReacherSettings settings_;
+  int ticks_ = 0;
+  std::unique_ptr<IlqrSolver> solver_;
+  std::vector<Vec4> plan_;  // the last accepted controls, from the tick they were planned at
+  int failures_ = 0;
+};
+
+}  // namespace bc

@@ -1,0 +1,150 @@
+// The four planners of the evaluation and their registry. Each is an estimator (or none), a goal
+// rule and the shared GoalReacher:
+//   naive   goal = the raw observation's position now (the paper's baseline)
+//   ekf     goal = the EKF's estimate now (an ablation: filtering without forward prediction)
+//   ekf-pf  goal = the particle predictor's mean at T from the EKF's belief (the paper's method)
+//   oracle  goal = the true balloon at T from the engine's own rollout (the upper bound)
+#include <stdexcept>
+
+#include "planning/estimation/ekf.hpp"
+#include "planning/estimation/goal_predictor.hpp"
+#include "planning/planners/goal_reacher.hpp"
+#include "planning/planners/planner.hpp"
+
+namespace bc {
+namespace {
+
+int ticks_left(const PlannerContext& c, int tick) { return c.ticks - tick; }
+
+class NaivePlanner final : public Planner {
+ public:
+  std::string name() const override { return "naive"; }
+  void reset(const PlannerContext& context) override {
+    context_ = context;
+    reacher_.reset(context);
+    has_goal_ = false;
+  }
+  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
+    if (in.observation.head<2>().allFinite()) {
+      goal_ = in.observation.head<2>();
+      has_goal_ = true;
+    } else {
+      debug.observation_rejected = true;
+    }
+    // Before any usable observation, hold the end effector where it is.
+    if (!has_goal_) goal_ = end_effector(context_.robot, in.robot);
+    return reacher_.act(in.tick, in.robot, goal_, debug);
+  }
+
+ private:
+  PlannerContext context_;
+  GoalReacher reacher_;
+  Vec2 goal_ = Vec2::Zero();
+  bool has_goal_ = false;
+};
+
+// The filter part of ekf and ekf-pf.
+class FilteringPlanner : public Planner {
+ public:
+  void reset(const PlannerContext& context) override {
+    context_ = context;
+    EkfSettings s;
+    s.turbulence = context.turbulence;
+    s.observation_noise = context.observation_noise;
+    s.phi_noise = context.phi_noise;
+    ekf_ = BalloonEkf(BalloonModel(context.wind, context.map, context.dt), s);
+    ekf_.reset(context.phi_told);
+    reacher_.reset(context);
+    reset_goal();
+  }
+  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
+    const UpdateResult r = ekf_.step(in.observation, in.robot.head<2>());
+    debug.nis = r.nis;
+    debug.observation_rejected = !r.accepted();
+    Vec2 goal = end_effector(context_.robot, in.robot);
+    if (ekf_.initialized()) {
+      debug.has_estimate = true;
+      debug.estimate = ekf_.z();
+      debug.cov = ekf_.Sigma();
+      goal = choose_goal(in.tick, debug);
+    }
+    return reacher_.act(in.tick, in.robot, goal, debug);
+  }
+
+ protected:
+  virtual void reset_goal() {}
+  // The goal from the filter's belief (debug holds the estimate and covariance).
+  virtual Vec2 choose_goal(int tick, PlanDebug& debug) = 0;
+
+  PlannerContext context_;
+  BalloonEkf ekf_;
+  GoalReacher reacher_;
+};
+
+class EkfPlanner final : public FilteringPlanner {
+ public:
+  std::string name() const override { return "ekf"; }
+
+ protected:
+  Vec2 choose_goal(int, PlanDebug& debug) override { return debug.estimate.head<2>(); }
+};
+
+class EkfPfPlanner final : public FilteringPlanner {
+ public:
+  std::string name() const override { return "ekf-pf"; }
+
+ protected:
+  void reset_goal() override {
+    predictor_ = std::make_unique<ParticleGoalPredictor>(BalloonModel(context_.wind, context_.map, context_.dt),
+                                                         ParticleSettings{}, context_.seed);
+  }
+  Vec2 choose_goal(int tick, PlanDebug& debug) override {
+    const GoalPrediction& g =
+        predictor_->predict_joint(ekf_.mean5(), ekf_.cov5(), ticks_left(context_, tick));
+    debug.goal_cov = g.cov;
+    debug.particles.assign(g.points.begin(), g.points.end());
+    return g.mean;
+  }
+
+ private:
+  std::unique_ptr<ParticleGoalPredictor> predictor_;
+};
+
+class OraclePlanner final : public Planner {
+ public:
+  std::string name() const override { return "oracle"; }
+  bool needs_truth() const override { return true; }
+  void reset(const PlannerContext& context) override {
+    if (!context.rollout) throw std::invalid_argument("oracle: the context has no engine rollout");
+    context_ = context;
+    reacher_.reset(context);
+  }
+  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
+    if (!in.truth) throw std::logic_error("oracle: the loop gave no true state");
+    const Vec2 goal = context_.rollout(*in.truth, ticks_left(context_, in.tick)).head<2>();
+    return reacher_.act(in.tick, in.robot, goal, debug);
+  }
+
+ private:
+  PlannerContext context_;
+  GoalReacher reacher_;
+};
+
+}  // namespace
+
+const std::vector<std::string>& planner_names() {
+  static const std::vector<std::string> names = {"naive", "ekf", "ekf-pf", "oracle"};
+  return names;
+}
+
+std::unique_ptr<Planner> make_planner(const std::string& name) {
+  if (name == "naive") return std::make_unique<NaivePlanner>();
+  if (name == "ekf") return std::make_unique<EkfPlanner>();
+  if (name == "ekf-pf") return std::make_unique<EkfPfPlanner>();
+  if (name == "oracle") return std::make_unique<OraclePlanner>();
+  std::string known;
+  for (const std::string& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown planner '" + name + "' (expected one of: " + known + ")");
+}
+
+}  // namespace bc

@@ -1,0 +1,50 @@
+// The planners behind one interface: the registry, and the oracle as the upper bound of the family.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "app/sim/episode.hpp"
+#include "engine/scene.hpp"
+#include "planning/planners/planner.hpp"
+
+namespace bc {
+namespace {
+
+TEST(PlannerRegistry, KnowsTheFourPlannersInEvaluationOrder) {
+  const std::vector<std::string> expected = {"naive", "ekf", "ekf-pf", "oracle"};
+  EXPECT_EQ(planner_names(), expected);
+  for (const std::string& n : expected) EXPECT_EQ(make_planner(n)->name(), n);
+}
+
+TEST(PlannerRegistry, UnknownNameListsTheKnownOnes) {
+  try {
+    make_planner("ekf_pf");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("ekf_pf"), std::string::npos);
+    EXPECT_NE(what.find("naive, ekf, ekf-pf, oracle"), std::string::npos);
+  }
+}
+
+TEST(OraclePlanner, CatchesTheBalloonWithinOneCentimetreOnThePaperScene) {
+  Scene scene = paper_scene();
+  scene.balloon.start = Vec4(1.2, 3.6, 0.1, -0.1);  // free of obstacles, > 1 m from the base
+  EpisodeOptions options;
+  options.planner = "oracle";
+  options.seed = 3;
+  double max_control_excess = 0.0;
+  const Eigen::Vector4d limit = robot_control_limit(scene.robot);
+  const EpisodeSummary s = run_episode(scene, options, [&](const TickRecord& r) {
+    max_control_excess = std::max(max_control_excess, (r.control.cwiseAbs() - limit).maxCoeff());
+  });
+  EXPECT_EQ(s.ticks, 80);
+  EXPECT_LT(s.epsilon, 0.01);
+  EXPECT_TRUE(s.success);
+  EXPECT_LE(max_control_excess, 0.0);
+  EXPECT_EQ(s.contacts.base_obstacle, 0);
+  EXPECT_EQ(s.contacts.base_wall, 0);
+}
+
+}  // namespace
+}  // namespace bc
