@@ -10,6 +10,7 @@ option(BC_WERROR "Treat warnings as errors" OFF)
 option(BC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BC_BUILD_TESTS "Build the tests" ON)
 option(BC_BUILD_APP "Build the balloon command (needs OpenCV, CLI11, nlohmann-json)" ON)
+option(BC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 
 # One interface target carries the flags every project target is built with.
 add_library(bc_flags INTERFACE)
@@ -38,6 +39,9 @@ add_subdirectory(planning)
 add_subdirectory(engine)
 # app/ holds bc_sim (the episode loop, no OpenCV) and, with BC_BUILD_APP, the renderer and command.
 add_subdirectory(app)
+if(BC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
 if(BC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

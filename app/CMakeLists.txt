@@ -21,5 +21,16 @@ target_link_libraries(bc_app PUBLIC bc_sim nlohmann_json::nlohmann_json
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_highgui PRIVATE bc_flags)
 target_compile_definitions(bc_app PUBLIC BC_VERSION="${PROJECT_VERSION}")
 
+# eval: many seeded trials in parallel, their statistics, tables, JSON/CSV and the plot.
+file(GLOB eval_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
+if(eval_srcs)
+  add_library(bc_eval STATIC ${eval_srcs})
+  target_include_directories(bc_eval PUBLIC ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
+  find_package(Threads REQUIRED)
+  target_link_libraries(bc_eval PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads
+    opencv_core opencv_imgproc opencv_imgcodecs PRIVATE bc_flags)
+  target_link_libraries(bc_app PUBLIC bc_eval)
+endif()
+
 add_executable(balloon main.cpp)
 target_link_libraries(balloon PRIVATE bc_app CLI11::CLI11 bc_flags)

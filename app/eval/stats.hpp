@@ -1,0 +1,32 @@
+#pragma once
+// The statistics of an evaluation (docs/evaluation.md): pure functions, no I/O.
+//   Wilson score interval for a success rate (Wilson 1927), better than the normal interval near 0 and 1;
+//   McNemar's exact test on paired successes: the two-sided binomial test of the discordant pairs.
+// Undefined values (the mean of nothing, the std of one value) are NaN, written as null in JSON.
+#include <utility>
+#include <vector>
+
+namespace bc::eval {
+
+// z for a two-sided 95 % interval: Phi^-1(0.975).
+constexpr double kZ95 = 1.959963984540054;
+
+// The Wilson score interval [lo, hi] for `successes` of `n` (0 <= successes <= n), clamped to [0, 1].
+// n == 0 gives [0, 1]: nothing is known.
+std::pair<double, double> wilson_interval(int successes, int n, double z = kZ95);
+
+// McNemar's exact test on paired binary outcomes. b: pairs where only the first succeeded, c: where
+// only the second did. Two-sided: p = min(1, 2 sum_{k <= min(b,c)} C(b+c, k) / 2^(b+c)), summed in log
+// space so that b + c in the millions neither overflows nor loses the small terms. b + c == 0 gives 1.
+double mcnemar_exact_p(int b, int c);
+
+// Arithmetic mean; NaN for an empty list.
+double mean(const std::vector<double>& v);
+// Sample standard deviation (divisor n - 1); NaN for fewer than two values.
+double stddev(const std::vector<double>& v);
+// The q-quantile (0 <= q <= 1) by linear interpolation between order statistics (Hyndman-Fan type 7,
+// the default of R and NumPy): position q (n - 1) in the sorted list. NaN for an empty list.
+double percentile(std::vector<double> v, double q);
+inline double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
+
+}  // namespace bc::eval
