@@ -1,0 +1,135 @@
+#include "app/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "app/commands.hpp"
+#include "app/recorder.hpp"
+
+namespace bc {
+namespace {
+
+// The options every rendering subcommand shares (run, replay; later play).
+struct RenderFlags {
+  bool no_ring = false, no_estimate = false, no_goal = false, no_particles = false, no_plan = false, no_hud = false;
+
+  void add(CLI::App* app, RenderOptions& r) {
+    app->add_option("--png", r.png_dir, "Directory for PNG snapshots (created if missing); the final frame is always written")
+        ->type_name("DIR");
+    app->add_option("--png-every", r.png_every, "Also write a PNG every K ticks (0: only the final frame)")
+        ->capture_default_str()
+        ->type_name("K")
+        ->check(CLI::Range(0, 10000000));
+    app->add_option("--width", r.width, "Frame width, px (even, for H.264)")
+        ->capture_default_str()
+        ->type_name("PX")
+        ->check(CLI::Range(64, 4096));
+    app->add_option("--height", r.height, "Frame height, px (even, for H.264)")
+        ->capture_default_str()
+        ->type_name("PX")
+        ->check(CLI::Range(64, 4096));
+    app->add_option("--codec", r.codec, "Video codec: auto (H.264 avc1 if this OpenCV encodes it, else mp4v), avc1, mp4v")
+        ->capture_default_str()
+        ->type_name("CODEC")
+        ->check(CLI::IsMember({"auto", "avc1", "mp4v"}));
+    app->add_flag("--no-ring", no_ring, "Hide the observation ring and its noise scale");
+    app->add_flag("--no-estimate", no_estimate, "Hide the EKF estimate and its 1-sigma ellipse");
+    app->add_flag("--no-goal", no_goal, "Hide the predicted goal");
+    app->add_flag("--no-particles", no_particles, "Hide the predictor's particles");
+    app->add_flag("--no-plan", no_plan, "Hide the planned end-effector path");
+    app->add_flag("--no-hud", no_hud, "Hide the text panel and legend");
+  }
+
+  void apply(RenderOptions& r) const {
+    r.overlays.ring = !no_ring;
+    r.overlays.estimate = !no_estimate;
+    r.overlays.goal = !no_goal;
+    r.overlays.particles = !no_particles;
+    r.overlays.plan = !no_plan;
+    r.overlays.hud = !no_hud;
+  }
+};
+
+// CLI11 reads unsigned integers with strtoull, which takes "-1" as 2^64 - 1 and "010" as octal.
+bool parse_seed(const std::string& s, std::uint64_t& out) {
+  if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(s.c_str(), &end, 10);
+  if (errno == ERANGE || end != s.c_str() + s.size()) return false;
+  out = v;
+  return true;
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"balloon: a robot catches a balloon blown by an uncertain wind (docs/commands.md)", "balloon"};
+  app.set_version_flag("--version", std::string("balloon ") + program_version());
+  app.require_subcommand(1);
+
+  // balloon scene check FILE
+  CLI::App* scene = app.add_subcommand("scene", "Scene files");
+  scene->require_subcommand(1);
+  CLI::App* check = scene->add_subcommand("check", "Load a scene file and print a one-line summary or its first error");
+  std::string check_file;
+  check->add_option("FILE", check_file, "Scene file (YAML, docs/scene-format.md)")->required()->type_name("FILE");
+
+  // balloon run
+  CLI::App* run = app.add_subcommand("run", "Run one episode; print its summary; optionally write a video, PNGs and a log");
+  RunOptions ro;
+  std::string seed_text = "1";
+  RenderFlags run_flags;
+  run->add_option("--scene", ro.scene, "Scene file (YAML, docs/scene-format.md)")->required()->type_name("FILE");
+  run->add_option("--planner", ro.planner, "Planner: naive, ekf, ekf-pf, oracle")->capture_default_str()->type_name("NAME");
+  run->add_option("--seed", seed_text, "Random seed, a whole number in [0, 2^64-1]")->capture_default_str()->type_name("N");
+  run->add_option("--video", ro.render.video, "Write the episode as an MP4")->type_name("FILE.mp4");
+  run->add_option("--log", ro.log, "Write the episode as JSON Lines (docs/recording-format.md)")->type_name("FILE.jsonl");
+  run->add_flag("--particles", ro.particles, "Write the predictor's particles into the log (needed for replay to draw them)");
+  run->add_flag("--quiet", ro.quiet, "Print only the summary (no notes on the outputs or the render speed)");
+  run->add_flag("--json", ro.json, "Print the summary as one JSON object on stdout");
+  run->add_flag("--force", ro.force, "Overwrite existing output files");
+  run_flags.add(run, ro.render);
+
+  // balloon replay LOG
+  CLI::App* replay = app.add_subcommand("replay", "Re-render a log into a video and/or PNGs, frame-identical to its run");
+  ReplayOptions po;
+  RenderFlags replay_flags;
+  replay->add_option("LOG", po.log, "Log written by `balloon run --log`")->required()->type_name("LOG.jsonl");
+  replay->add_option("--video", po.render.video, "Write an MP4")->type_name("FILE.mp4");
+  replay->add_flag("--quiet", po.quiet, "Print only the log's summary");
+  replay->add_flag("--force", po.force, "Overwrite existing output files");
+  replay_flags.add(replay, po.render);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // --help, --version
+    std::string what = e.what();
+    for (char& c : what) {
+      if (c == '\n') c = ' ';
+    }
+    std::cerr << "balloon: " << what << " (see balloon --help)\n";
+    return kExitBadInput;
+  }
+
+  if (check->parsed()) return scene_check_command(check_file, std::cout, std::cerr);
+  if (run->parsed()) {
+    if (!parse_seed(seed_text, ro.seed)) {
+      std::cerr << "balloon run: --seed: '" << seed_text << "' is not a whole number in [0, 2^64-1]\n";
+      return kExitBadInput;
+    }
+    run_flags.apply(ro.render);
+    return run_command(ro, std::cout, std::cerr);
+  }
+  if (replay->parsed()) {
+    replay_flags.apply(po.render);
+    return replay_command(po, std::cout, std::cerr);
+  }
+  return kExitBadInput;
+}
+
+}  // namespace bc

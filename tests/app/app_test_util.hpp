@@ -1,0 +1,65 @@
+#pragma once
+// Helpers shared by the app tests: a scratch directory per test and synthetic records.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/sim/tick_record.hpp"
+#include "engine/scene.hpp"
+
+namespace bc::test {
+
+// A fresh, empty directory removed at the end of the test.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            ("bc-app-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" + info->name());
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  const std::filesystem::path& path() const { return path_; }
+  // Every file name in the directory (recursively), sorted.
+  std::vector<std::string> files() const {
+    std::vector<std::string> out;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(path_)) {
+      out.push_back(std::filesystem::relative(e.path(), path_).string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A record of the paper scene at tick t with the balloon, robot and overlays at given places.
+inline TickRecord synthetic_record(const Scene& scene, int tick) {
+  TickRecord r;
+  r.tick = tick;
+  r.t = tick * scene.dt;
+  r.planner = "ekf-pf";
+  r.balloon = Vec4(5.0, 5.0, 0.1, -0.2);
+  r.observation = Vec4(5.1, 4.8, 0.0, 0.0);
+  r.has_estimate = true;
+  r.estimate = Vec4(3.0, 1.0, 0.0, 0.0);
+  r.cov = Mat4::Identity() * 0.01;
+  r.goal = Vec2(1.0, 5.0);
+  r.robot = robot_start_state(scene.robot);
+  r.ee = end_effector(scene.robot, r.robot);
+  r.distance = (r.ee - r.balloon.head<2>()).norm();
+  r.phi_told = -1.1;
+  r.phi_true = -1.0;
+  return r;
+}
+
+}  // namespace bc::test
