@@ -7,7 +7,10 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/eval/eval.hpp"
 #include "app/recorder.hpp"
+
+#include <unistd.h>
 
 namespace bc {
 namespace {
@@ -104,6 +107,36 @@ int run_cli(int argc, char** argv) {
   replay->add_flag("--force", po.force, "Overwrite existing output files");
   replay_flags.add(replay, po.render);
 
+  // balloon eval, and balloon eval merge
+  CLI::App* eval = app.add_subcommand("eval", "Evaluate planners over many seeded, paired trials (docs/evaluation.md)");
+  EvalOptions eo;
+  std::string eval_seed_text = "1", planners_text = "naive,ekf,ekf-pf,oracle", shard_text = "0/1";
+  eval->add_option("--scene", eo.scene_path, "Scene file (YAML, docs/scene-format.md)")->type_name("FILE");
+  eval->add_option("--planners", planners_text, "Comma-separated planners to compare")->capture_default_str()->type_name("LIST");
+  eval->add_option("--trials", eo.trials, "Number of trials N; trial i uses seed S+i for every planner")
+      ->capture_default_str()
+      ->type_name("N")
+      ->check(CLI::Range(1, 100000000));
+  eval->add_option("--seed", eval_seed_text, "First seed S")->capture_default_str()->type_name("S");
+  eval->add_option("--jobs", eo.jobs, "Worker threads (0: the number of cores); results do not depend on it")
+      ->capture_default_str()
+      ->type_name("J")
+      ->check(CLI::Range(0, 1024));
+  eval->add_option("--shard", shard_text, "Run only shard I of N (0-based): the trials i with i % N == I")
+      ->capture_default_str()
+      ->type_name("I/N");
+  eval->add_option("--json", eo.json_path, "Write the results as JSON (docs/eval-format.md)")->type_name("F.json");
+  eval->add_option("--csv", eo.csv_path, "Write one row per trial and planner")->type_name("F.csv");
+  eval->add_option("--plot", eo.plot_path, "Write a PNG plot of epsilon and success rates")->type_name("F.png");
+  eval->add_flag("--force", eo.force, "Overwrite existing output files");
+  CLI::App* merge = eval->add_subcommand("merge", "Combine shard JSON files into one evaluation");
+  MergeOptions mo;
+  merge->add_option("SHARDS", mo.shard_paths, "JSON files written by eval --shard I/N --json")->required()->type_name("SHARD.json");
+  merge->add_option("--json", mo.json_path, "Write the merged JSON")->type_name("F.json");
+  merge->add_option("--csv", mo.csv_path, "Write the merged CSV")->type_name("F.csv");
+  merge->add_option("--plot", mo.plot_path, "Write the merged plot")->type_name("F.png");
+  merge->add_flag("--force", mo.force, "Overwrite existing output files");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -124,6 +157,29 @@ int run_cli(int argc, char** argv) {
     }
     run_flags.apply(ro.render);
     return run_command(ro, std::cout, std::cerr);
+  }
+  if (merge->parsed()) return eval_merge_command(mo, std::cout, std::cerr);
+  if (eval->parsed()) {
+    if (eo.scene_path.empty()) {
+      std::cerr << "balloon eval: --scene is required\n";
+      return kExitBadInput;
+    }
+    if (!parse_seed(eval_seed_text, eo.seed)) {
+      std::cerr << "balloon eval: --seed: '" << eval_seed_text << "' is not a whole number in [0, 2^64-1]\n";
+      return kExitBadInput;
+    }
+    if (const auto e = eval::parse_planner_list(planners_text, eo.planners)) {
+      std::cerr << "balloon eval: --planners: " << *e << "\n";
+      return kExitBadInput;
+    }
+    if (const auto e = eval::parse_shard(shard_text, eo.shard_index, eo.shard_count)) {
+      std::cerr << "balloon eval: --shard: " << *e << "\n";
+      return kExitBadInput;
+    }
+    eo.progress = isatty(STDERR_FILENO) != 0;
+    InterruptGuard guard;
+    eo.stop = &interrupt_flag();
+    return eval_command(eo, std::cout, std::cerr);
   }
   if (replay->parsed()) {
     replay_flags.apply(po.render);
