@@ -574,12 +574,17 @@ struct BalloonOnlyWorld::Impl {
 BalloonOnlyWorld::BalloonOnlyWorld(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {}
 BalloonOnlyWorld::~BalloonOnlyWorld() = default;
 
-Vec4 BalloonOnlyWorld::rollout(const Vec4& z, double phi, int ticks) {
+Vec4 BalloonOnlyWorld::rollout(const Vec4& z, double phi, int ticks, std::vector<Vec2>* path) {
   BalloonStage& s = impl_->stage;
   s.reset_balloon(z);
+  if (path) {
+    path->clear();
+    path->push_back(z.head<2>());
+  }
   for (int i = 0; i < ticks; ++i) {
     s.push_balloon(phi);
     s.step();
+    if (path) path->push_back(s.balloon_state().head<2>());
   }
   return s.balloon_state();
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "engine/scene.hpp"
 #include "planning/model/types.hpp"
@@ -85,8 +86,9 @@ class BalloonOnlyWorld {
   BalloonOnlyWorld(const BalloonOnlyWorld&) = delete;
   BalloonOnlyWorld& operator=(const BalloonOnlyWorld&) = delete;
 
-  // The balloon's state after `ticks` ticks from z under wind strength phi.
-  Vec4 rollout(const Vec4& z, double phi, int ticks);
+  // The balloon's state after `ticks` ticks from z under wind strength phi; with `path`, also its
+  // positions at ticks 0..ticks (ticks + 1 points, z's first).
+  Vec4 rollout(const Vec4& z, double phi, int ticks, std::vector<Vec2>* path = nullptr);
 
  private:
   struct Impl;

@@ -39,7 +39,9 @@ PlannerContext make_planner_context(const Scene& scene, const World& world, Ball
   c.seed = world.seed();
   c.phi_true = world.phi_true();
   const double phi = world.phi_true();
-  c.rollout = [&oracle_world, phi](const Vec4& z, int ticks) { return oracle_world.rollout(z, phi, ticks); };
+  c.rollout = [&oracle_world, phi](const Vec4& z, int ticks, std::vector<Vec2>* path) {
+    return oracle_world.rollout(z, phi, ticks, path);
+  };
   return c;
 }
 

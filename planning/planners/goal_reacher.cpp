@@ -18,13 +18,20 @@ void GoalReacher::reset(const PlannerContext& context) {
   ilqr.dt = context.dt;
   solver_ = std::make_unique<IlqrSolver>(context.robot, context.map.obstacles, context.map.world_size, ilqr,
                                          std::max(context.ticks, 1));
+  balloon_margin_ = context.robot.base_radius + context.map.balloon_radius + settings_.balloon_clearance;
   plan_.clear();
   plan_.reserve(static_cast<std::size_t>(std::max(context.ticks, 1)));
   failures_ = 0;
 }
 
-Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug) {
+Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug,
+                      const std::vector<Vec2>* balloon_path) {
   const int horizon = std::max(ticks_ - tick, 1);
+  if (balloon_path && settings_.balloon_weight > 0.0) {
+    solver_->set_moving_obstacle(*balloon_path, balloon_margin_, settings_.balloon_weight);
+  } else {
+    solver_->clear_moving_obstacle();
+  }
   // The previous plan started one tick ago: drop its first control.
   if (!plan_.empty()) shift_plan(plan_, horizon);
   const bool restart = settings_.restart_every > 0 && tick % settings_.restart_every == 0;

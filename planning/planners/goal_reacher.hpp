@@ -16,6 +16,10 @@ struct GoalReacherSettings {
   IlqrSettings ilqr = default_ilqr_settings();
   MultiStartSettings multistart;  // detour guesses tried on restart ticks
   int restart_every = 10;         // ticks between multi-start solves (tick 0 is one)
+  // The base keeps clear of the balloon's predicted path (IlqrSolver::set_moving_obstacle): the
+  // balloon it bumps is knocked off the path its goal was predicted on.
+  double balloon_weight = 5000.0;    // weight of the squared hinge, 1/m^2; 0 disables
+  double balloon_clearance = 0.1;    // m, beyond base radius + balloon radius
 
   // The solver's defaults with the wall-clock cap off: a cap that binds makes the result depend on
   // the machine's speed, and the project promises the same bits for the same seed.
@@ -27,14 +31,17 @@ class GoalReacher {
   explicit GoalReacher(const GoalReacherSettings& settings = GoalReacherSettings{});
 
   void reset(const PlannerContext& context);
-  // u(t) that brings FK_E(x(T)) to `goal`; fills the plan fields of `debug`.
-  Vec4 act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug);
+  // u(t) that brings FK_E(x(T)) to `goal`; fills the plan fields of `debug`. `balloon_path`, when
+  // given, holds the balloon's predicted positions at ticks t, t+1, ..., T for the base to avoid.
+  Vec4 act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug,
+           const std::vector<Vec2>* balloon_path = nullptr);
 
   int failures() const { return failures_; }
 
  private:
   GoalReacherSettings settings_;
   int ticks_ = 0;
+  double balloon_margin_ = 0.0;  // base radius + balloon radius + clearance, m
   std::unique_ptr<IlqrSolver> solver_;
   std::vector<Vec4> plan_;  // the last accepted controls, from the tick they were planned at
   int failures_ = 0;

@@ -19,7 +19,8 @@ namespace bc {
 
 // The future of the true balloon from z over `ticks` ticks under the true phi: the oracle's model,
 // supplied by the engine (a balloon-only copy of the world) so that planning stays free of Box2D.
-using BalloonRolloutFn = std::function<Vec4(const Vec4& z, int ticks)>;
+// With `path`, it also writes the positions at ticks 0..ticks.
+using BalloonRolloutFn = std::function<Vec4(const Vec4& z, int ticks, std::vector<Vec2>* path)>;
 
 // What is fixed for an episode and known to the robot (the paper's M, its own model, phi_told).
 struct PlannerContext {

@@ -68,7 +68,9 @@ class FilteringPlanner : public Planner {
       debug.cov = ekf_.Sigma();
       goal = choose_goal(in.tick, debug);
     }
-    return reacher_.act(in.tick, in.robot, goal, debug);
+    const std::vector<Vec2>* avoid = avoid_path_;
+    avoid_path_ = nullptr;
+    return reacher_.act(in.tick, in.robot, goal, debug, avoid);
   }
 
  protected:
@@ -79,6 +81,7 @@ class FilteringPlanner : public Planner {
   PlannerContext context_;
   BalloonEkf ekf_;
   GoalReacher reacher_;
+  const std::vector<Vec2>* avoid_path_ = nullptr;  // set by choose_goal for this tick, if it predicts one
 };
 
 class EkfPlanner final : public FilteringPlanner {
@@ -95,19 +98,31 @@ class EkfPfPlanner final : public FilteringPlanner {
 
  protected:
   void reset_goal() override {
-    predictor_ = std::make_unique<ParticleGoalPredictor>(BalloonModel(context_.wind, context_.map, context_.dt),
-                                                         ParticleSettings{}, context_.seed);
+    model_ = BalloonModel(context_.wind, context_.map, context_.dt);
+    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{}, context_.seed);
+    path_.reserve(static_cast<std::size_t>(context_.ticks) + 1);
   }
   Vec2 choose_goal(int tick, PlanDebug& debug) override {
     const GoalPrediction& g =
         predictor_->predict_joint(ekf_.mean5(), ekf_.cov5(), ticks_left(context_, tick));
     debug.goal_cov = g.cov;
     debug.particles.assign(g.points.begin(), g.points.end());
+    // The path the base keeps clear of: the estimate's mean rolled through the model.
+    path_.clear();
+    Vec4 z = ekf_.z();
+    path_.push_back(z.head<2>());
+    for (int k = 0; k < ticks_left(context_, tick); ++k) {
+      z = model_.step(z, ekf_.phi());
+      path_.push_back(z.head<2>());
+    }
+    avoid_path_ = &path_;
     return g.mean;
   }
 
  private:
   std::unique_ptr<ParticleGoalPredictor> predictor_;
+  BalloonModel model_;
+  std::vector<Vec2> path_;
 };
 
 class OraclePlanner final : public Planner {
@@ -121,13 +136,14 @@ class OraclePlanner final : public Planner {
   }
   Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
     if (!in.truth) throw std::logic_error("oracle: the loop gave no true state");
-    const Vec2 goal = context_.rollout(*in.truth, ticks_left(context_, in.tick)).head<2>();
-    return reacher_.act(in.tick, in.robot, goal, debug);
+    const Vec2 goal = context_.rollout(*in.truth, ticks_left(context_, in.tick), &path_).head<2>();
+    return reacher_.act(in.tick, in.robot, goal, debug, &path_);
   }
 
  private:
   PlannerContext context_;
   GoalReacher reacher_;
+  std::vector<Vec2> path_;  // the true balloon's future, ticks t..T
 };
 
 }  // namespace
