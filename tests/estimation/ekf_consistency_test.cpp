@@ -1,0 +1,180 @@
+// EKF consistency: the average NEES over 100 seeded runs lies in the 95 % chi-square band, on the
+// balloon model itself (truth at the true phi plus process noise matching Q, observations with the
+// distance-dependent noise from a fixed base); the contact remedy keeps it near there on a scene
+// with frequent contacts where the push-out Jacobian does not; and the NEES on the engine's World.
+// The measured values are printed ("[ nees ]" lines) and quoted in docs/estimation.md.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "engine/world.hpp"
+#include "estimation/nees.hpp"
+
+namespace bc {
+namespace {
+
+using testing::Band;
+using testing::model_truth_nees;
+using testing::nees_band;
+using testing::NeesSummary;
+using testing::PhiDraw;
+
+constexpr int kRuns = 100;
+
+void print(const char* what, const NeesSummary& s) {
+  std::printf("[ nees     ] %-42s %.3f (contact runs %d: %.3f, others %.3f; ticks in band %.2f;"
+              " rejected %d, repairs %d, reinits %d)\n",
+              what, s.mean, s.contact_runs, s.mean_contact_runs, s.mean_free_runs, s.ticks_in_band,
+              s.rejected, s.repairs, s.reinits);
+}
+
+WindField field_with_dispersion(const Scene& scene, double w_obstacles) {
+  WindField f = make_wind_field(scene);
+  f.w_obstacles = w_obstacles;
+  return f;
+}
+
+TEST(EkfConsistency, TheBandIsTheChiSquareQuantiles) {
+  // chi^2(400) quantiles 0.025 and 0.975 are 346.48 and 457.31; chi^2(500): 439.94 and 563.85
+  // (by bisection on the regularised incomplete gamma function).
+  const Band b4 = nees_band(4, 100);
+  EXPECT_NEAR(b4.lo, 3.4648, 2e-3);
+  EXPECT_NEAR(b4.hi, 4.5731, 2e-3);
+  const Band b5 = nees_band(5, 100);
+  EXPECT_NEAR(b5.lo, 4.3994, 2e-3);
+  EXPECT_NEAR(b5.hi, 5.6385, 2e-3);
+}
+
+TEST(EkfConsistency, AverageNeesIsInTheBandWithoutContacts) {
+  Scene scene = paper_scene();
+  scene.contacts.balloon_obstacle = false;
+  scene.contacts.balloon_wall = false;
+  const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), EkfSettings(), kRuns);
+  print("paper, no contacts", s);
+  const Band b = nees_band(4, kRuns);
+  EXPECT_GE(s.mean, b.lo);
+  EXPECT_LE(s.mean, b.hi);
+  EXPECT_EQ(s.contact_runs, 0);
+  EXPECT_EQ(s.repairs, 0);
+}
+
+TEST(EkfConsistency, AverageNeesIsInTheBandOnThePaperScene) {
+  const Scene scene = paper_scene();
+  const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), EkfSettings(), kRuns);
+  print("paper", s);
+  EkfSettings first_order;
+  first_order.second_order = false;
+  print("paper, first-order prediction",
+        model_truth_nees(scene, make_wind_field(scene), first_order, kRuns));
+  const Band b = nees_band(4, kRuns);
+  EXPECT_GE(s.mean, b.lo);
+  EXPECT_LE(s.mean, b.hi);
+  EXPECT_GT(s.contact_runs, 10);  // the truth does touch walls and boxes here
+  EXPECT_EQ(s.repairs, 0);
+}
+
+TEST(EkfConsistency, TheAugmentedFilterIsConsistentInFiveDimensions) {
+  // phi drawn from the filter's own prior about phi_told: a 5-dim check of [z, phi].
+  const Scene scene = paper_scene();
+  EkfSettings settings;
+  settings.augment_phi = true;
+  const NeesSummary s =
+      model_truth_nees(scene, make_wind_field(scene), settings, kRuns, 1000, PhiDraw::kFromPrior);
+  print("paper, augmented, phi from the prior", s);
+  const Band b = nees_band(5, kRuns);
+  EXPECT_GE(s.mean, b.lo);
+  EXPECT_LE(s.mean, b.hi);
+  // Drawn as the World draws it, the prior's variance (phi_noise |phi_told|)^2 is too small when
+  // |phi_told| < |phi|, and phi is learned slowly: reported, not asserted.
+  print("paper, augmented, phi as the world draws it",
+        model_truth_nees(scene, make_wind_field(scene), settings, kRuns, 1000, PhiDraw::kAsWorld));
+}
+
+TEST(EkfConsistency, TheContactRemedyKeepsTheNeesNearTheBandWhereContactsAreFrequent) {
+  // Weaker dispersion (w_obstacles 0.5): the truth touches a box or a wall in most runs.
+  const Scene scene = paper_scene();
+  const WindField f = field_with_dispersion(scene, 0.5);
+  EkfSettings remedy, smooth, push_out;
+  smooth.contact = ContactCovariance::kSmooth;
+  push_out.contact = ContactCovariance::kPushOut;
+  const NeesSummary r = model_truth_nees(scene, f, remedy, kRuns);
+  const NeesSummary s = model_truth_nees(scene, f, smooth, kRuns);
+  const NeesSummary p = model_truth_nees(scene, f, push_out, kRuns);
+  print("w_obstacles 0.5, remedy (kReflect)", r);
+  print("w_obstacles 0.5, smooth Jacobian (kSmooth)", s);
+  print("w_obstacles 0.5, push-out Jacobian (kPushOut)", p);
+  print("paper, push-out Jacobian (kPushOut)",
+        model_truth_nees(scene, make_wind_field(scene), push_out, kRuns));
+  EXPECT_GT(r.contact_runs, 70);
+  const Band b = nees_band(4, kRuns);
+  EXPECT_GE(r.mean_contact_runs, b.lo);
+  EXPECT_LE(r.mean_contact_runs, 5.0);  // measured 4.61 against the band's 4.57
+  // Without the remedy the filter is overconfident through contacts.
+  EXPECT_GT(s.mean_contact_runs, r.mean_contact_runs + 2.0);
+  EXPECT_GT(p.mean_contact_runs, 2.0 * r.mean_contact_runs);
+}
+
+// The NEES of the filter on the engine's truth: `runs` random starts of the scene, the robot at
+// rest at its start, phi_told as the World draws it.
+NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
+  settings.turbulence = scene.wind.turbulence;
+  settings.observation_noise = scene.observation_noise;
+  settings.phi_noise = scene.wind.phi_noise;
+  const BalloonModel g(make_wind_field(scene), make_balloon_map(scene), scene.dt);
+  BalloonEkf ekf(g, settings);
+  NeesSummary out;
+  out.per_tick.assign(scene.ticks(), 0.0);
+  double sum_c = 0.0, sum_f = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    World world(scene, 2000 + run);
+    ekf.reset(world.phi_told());
+    double m = 0.0;
+    for (int t = 0; t < world.ticks(); ++t) {
+      const Vec4 o = world.observe();
+      ekf.step(o, world.robot().head<2>());
+      const double e = testing::nees(ekf, world.balloon(), world.phi_true());
+      m += e / world.ticks();
+      out.per_tick[t] += e / runs;
+      world.step(Eigen::Vector4d::Zero());
+    }
+    const ContactCounts& c = world.contacts();
+    const bool touched = c.balloon_obstacle + c.balloon_wall > 0;
+    (touched ? sum_c : sum_f) += m;
+    out.contact_runs += touched ? 1 : 0;
+    out.mean += m / runs;
+    out.rejected += ekf.stats().kalman.rejected();
+    out.repairs += ekf.stats().kalman.repairs;
+    out.reinits += ekf.stats().reinits;
+  }
+  out.runs = runs;
+  out.mean_contact_runs = out.contact_runs ? sum_c / out.contact_runs : 0.0;
+  out.mean_free_runs = out.contact_runs < runs ? sum_f / (runs - out.contact_runs) : 0.0;
+  const Band b = nees_band(settings.augment_phi ? 5 : 4, runs);
+  int in = 0;
+  for (double v : out.per_tick) in += (v >= b.lo && v <= b.hi) ? 1 : 0;
+  out.ticks_in_band = static_cast<double>(in) / static_cast<double>(out.per_tick.size());
+  return out;
+}
+
+TEST(EkfConsistency, NeesOnTheEngineWorld) {
+  // The World's balloon is deterministic in the paper scene: Q overstates its process noise, while
+  // phi_told misstates its wind by 20 % on average, and Box2D's contacts differ from the model's
+  // (time of impact, slop). Reported; asserted only loosely.
+  Scene scene = paper_scene();
+  EkfSettings four, five;
+  five.augment_phi = true;
+  const NeesSummary s4 = world_nees(scene, four, kRuns);
+  const NeesSummary s5 = world_nees(scene, five, kRuns);
+  print("World, paper, 4 dims", s4);
+  print("World, paper, augmented (5 dims)", s5);
+  scene.wind.turbulence = 0.8;  // the gusty scene
+  const NeesSummary g4 = world_nees(scene, four, kRuns);
+  print("World, gusty, 4 dims", g4);
+  EXPECT_LT(s4.mean, 8.0);
+  EXPECT_LT(s5.mean, 10.0);
+  EXPECT_LT(g4.mean, 8.0);
+  EXPECT_EQ(s4.repairs + s5.repairs + g4.repairs, 0);
+}
+
+}  // namespace
+}  // namespace bc

@@ -1,0 +1,275 @@
+// The EKF's numerics: on a linear model it is the closed-form Kalman filter (explicit inverse,
+// simple covariance update) to 1e-10; P stays symmetric positive definite over 10 000 ticks; the gate
+// rejects non-finite observations and far outliers and counts them; the repair restores a positive
+// definite P.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+
+#include "engine/scene.hpp"
+#include "planning/estimation/ekf.hpp"
+#include "planning/model/rng.hpp"
+
+namespace bc {
+namespace {
+
+// A linear model x' = A x + w, o = H x + v for the filter core.
+template <int N, int M>
+struct LinearModel {
+  static constexpr int kStateDim = N;
+  static constexpr int kObsDim = M;
+  using State = Eigen::Matrix<double, N, 1>;
+  using Cov = Eigen::Matrix<double, N, N>;
+  Cov A, Q;
+  Eigen::Matrix<double, M, N> H;
+  Eigen::Matrix<double, M, M> R;
+  void predict(const State& x, const Cov&, State& x_next, Cov& F, Cov& Q_) const {
+    x_next = A * x;
+    F = A;
+    Q_ = Q;
+  }
+  void measure(const State& x, Eigen::Matrix<double, M, 1>& h, Eigen::Matrix<double, M, N>& H_,
+               Eigen::Matrix<double, M, M>& R_) const {
+    h = H * x;
+    H_ = H;
+    R_ = R;
+  }
+};
+
+template <int N>
+Eigen::Matrix<double, N, N> random_spd(Rng& rng, double scale) {
+  Eigen::Matrix<double, N, N> B;
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) B(i, j) = rng.normal();
+  return scale * (B * B.transpose() / N + 0.1 * Eigen::Matrix<double, N, N>::Identity());
+}
+
+template <int N, int M>
+void check_against_closed_form(std::uint64_t seed) {
+  using Model = LinearModel<N, M>;
+  using State = typename Model::State;
+  using Cov = typename Model::Cov;
+  using Obs = Eigen::Matrix<double, M, 1>;
+  Rng rng(seed);
+  Model m;
+  // A damped rotation-like dynamics with some coupling.
+  m.A = Cov::Identity();
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) m.A(i, j) += 0.1 * rng.normal();
+  m.Q = random_spd<N>(rng, 0.01);
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < N; ++j) m.H(i, j) = rng.normal();
+  m.R = random_spd<M>(rng, 0.5);
+
+  KalmanSettings ks;
+  ks.gate_nis = 0.0;  // no gate: every observation is folded in, as in the closed form
+  ExtendedKalmanFilter<Model> ekf(ks);
+  State x = State::Zero();
+  Cov P = random_spd<N>(rng, 1.0);
+  ekf.init(x, P);
+
+  State truth = State::Zero();
+  for (int t = 0; t < 200; ++t) {
+    for (int i = 0; i < N; ++i) truth[i] = 0.9 * truth[i] + rng.normal();
+    Obs o = m.H * truth;
+    for (int i = 0; i < M; ++i) o[i] += rng.normal();
+
+    // The textbook filter: x- = A x, P- = A P A^T + Q, K = P- H^T (H P- H^T + R)^-1,
+    // x = x- + K (o - H x-), P = (I - K H) P-.
+    x = m.A * x;
+    P = m.A * P * m.A.transpose() + m.Q;
+    const Eigen::Matrix<double, N, M> K =
+        P * m.H.transpose() * (m.H * P * m.H.transpose() + m.R).inverse();
+    x = x + K * (o - m.H * x);
+    P = (Cov::Identity() - K * m.H) * P;
+
+    ekf.predict(m);
+    const UpdateResult r = ekf.update(m, o);
+    ASSERT_TRUE(r.accepted());
+    const double sx = 1.0 + x.cwiseAbs().maxCoeff();
+    const double sp = 1.0 + P.cwiseAbs().maxCoeff();
+    ASSERT_LE((ekf.x() - x).cwiseAbs().maxCoeff(), 1e-10 * sx) << "tick " << t;
+    ASSERT_LE((ekf.P() - P).cwiseAbs().maxCoeff(), 1e-10 * sp) << "tick " << t;
+  }
+  EXPECT_EQ(ekf.counters().repairs, 0);
+  EXPECT_EQ(ekf.counters().updates, 200);
+}
+
+TEST(ExtendedKalmanFilter, OnALinearModelEqualsTheClosedFormKalmanFilter) {
+  check_against_closed_form<4, 4>(1);  // the balloon's dimensions
+  check_against_closed_form<4, 2>(2);  // a partial observation (H not square)
+  check_against_closed_form<5, 4>(3);  // the augmented dimensions
+}
+
+TEST(ExtendedKalmanFilter, TheNisIsTheInnovationsMahalanobisDistance) {
+  // One update by hand: P = I, R = I, H = I: S = 2 I, NIS = |nu|^2 / 2.
+  LinearModel<4, 4> m;
+  m.A = Mat4::Identity();
+  m.Q = Mat4::Zero();
+  m.H = Mat4::Identity();
+  m.R = Mat4::Identity();
+  ExtendedKalmanFilter<LinearModel<4, 4>> ekf;
+  ekf.init(Vec4::Zero(), Mat4::Identity());
+  const UpdateResult r = ekf.update(m, Vec4(1.0, 2.0, -1.0, 0.5));
+  EXPECT_NEAR(r.nis, (1.0 + 4.0 + 1.0 + 0.25) / 2.0, 1e-14);
+  // K = 1/2 I: x = o / 2, P = I / 2.
+  EXPECT_NEAR(ekf.x()[1], 1.0, 1e-15);
+  EXPECT_NEAR(ekf.P()(0, 0), 0.5, 1e-15);
+}
+
+// The balloon in the paper scene, truth simulated with the model plus process noise.
+struct BalloonRun {
+  Scene scene = paper_scene();
+  BalloonModel g{make_wind_field(scene), make_balloon_map(scene), scene.dt};
+  EkfSettings settings;
+  Vec2 base = Vec2(0.5, 0.5);
+
+  Vec4 noisy_observation(const Vec4& z, Rng& rng) const {
+    const double s = settings.observation_noise * (base - z.head<2>()).norm();
+    Vec4 o = z;
+    for (int k = 0; k < 4; ++k) o[k] += s * rng.normal();
+    return o;
+  }
+  Vec4 process_noise(Rng& rng) const {
+    return Vec4(std::sqrt(settings.q_pos) * rng.normal(), std::sqrt(settings.q_pos) * rng.normal(),
+                std::sqrt(settings.q_vel) * rng.normal(), std::sqrt(settings.q_vel) * rng.normal());
+  }
+};
+
+TEST(BalloonEkf, CovarianceStaysSymmetricPositiveDefiniteOver10000Ticks) {
+  for (bool augment : {false, true}) {
+    BalloonRun run;
+    run.settings.augment_phi = augment;
+    BalloonEkf ekf(run.g, run.settings);
+    ekf.reset(-1.1);
+    Rng rng(5, Stream::kObservation), wrng(5, Stream::kTurbulence);
+    Vec4 z(1.0, 2.5, 0.1, -0.2);
+    double min_eig = std::numeric_limits<double>::infinity();
+    for (int t = 0; t < 10000; ++t) {
+      if (t > 0) z = run.g.step(z, -1.0) + run.process_noise(wrng);
+      ekf.step(run.noisy_observation(z, rng), run.base);
+      const Mat5 P = ekf.cov5();
+      const int n = augment ? 5 : 4;
+      const Eigen::MatrixXd Pn = P.topLeftCorner(n, n);
+      ASSERT_TRUE((Pn - Pn.transpose()).isZero(0.0)) << "tick " << t;  // exactly symmetric
+      const Eigen::LLT<Eigen::MatrixXd> llt(Pn);
+      ASSERT_EQ(llt.info(), Eigen::Success) << "tick " << t;
+      min_eig = std::min(min_eig, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Pn).eigenvalues()[0]);
+    }
+    EXPECT_GT(min_eig, 0.0);
+    EXPECT_EQ(ekf.stats().kalman.repairs, 0) << "the filter never needed a repair";
+    EXPECT_GT(ekf.stats().contact_ticks, 0) << "the run went through contacts";
+  }
+}
+
+TEST(BalloonEkf, TheGateRejectsNonFiniteObservationsAndFarOutliersAndCountsThem) {
+  BalloonRun run;
+  BalloonEkf ekf(run.g, run.settings);
+  ekf.reset(-1.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // A non-finite first observation cannot initialise the filter.
+  EXPECT_EQ(ekf.step(Vec4(nan, 2.0, 0.0, 0.0), run.base).outcome, UpdateOutcome::kRejectedNonFinite);
+  EXPECT_FALSE(ekf.initialized());
+  Vec4 z(2.5, 3.5, 0.3, 0.0);
+  ekf.step(z, run.base);
+  ASSERT_TRUE(ekf.initialized());
+
+  for (const Vec4& bad : {Vec4(nan, 3.5, 0.3, 0.0), Vec4(2.5, inf, 0.3, 0.0), Vec4(2.5, 3.5, -inf, nan)}) {
+    ekf.predict();
+    z = run.g.step(z, -1.0);
+    const Vec4 before = ekf.z();
+    const Mat4 P_before = ekf.Sigma();
+    const UpdateResult r = ekf.update(bad, run.base);
+    EXPECT_EQ(r.outcome, UpdateOutcome::kRejectedNonFinite);
+    EXPECT_TRUE(ekf.z().allFinite());
+    EXPECT_EQ(ekf.z(), before);  // never folded in
+    EXPECT_EQ(ekf.Sigma(), P_before);
+  }
+  EXPECT_EQ(ekf.stats().kalman.rejected_nonfinite, 4);
+
+  // An outlier 20 m away: with sigma about 0.7 m at this distance the NIS is in the hundreds.
+  ekf.predict();
+  z = run.g.step(z, -1.0);
+  const Vec4 before = ekf.z();
+  const UpdateResult r = ekf.update(z + Vec4(20.0, -15.0, 0.0, 0.0), run.base);
+  EXPECT_EQ(r.outcome, UpdateOutcome::kRejectedGate);
+  EXPECT_GT(r.nis, kChi2_4dof_999);
+  EXPECT_EQ(ekf.z(), before);
+  EXPECT_EQ(ekf.stats().kalman.rejected_gate, 1);
+
+  // The next good observation is folded in.
+  ekf.predict();
+  z = run.g.step(z, -1.0);
+  EXPECT_TRUE(ekf.update(z, run.base).accepted());
+  EXPECT_EQ(ekf.stats().kalman.rejected(), 5);
+  EXPECT_EQ(ekf.stats().reinits, 0);
+}
+
+TEST(BalloonEkf, ARunOfRejectionsReinitialisesFromTheObservation) {
+  BalloonRun run;
+  BalloonEkf ekf(run.g, run.settings);
+  ekf.reset(-1.0);
+  ekf.step(Vec4(2.5, 3.5, 0.3, 0.0), run.base);
+  // The balloon "teleports": every observation is far from the prediction.
+  const Vec4 far(25.0, -10.0, 3.0, 3.0);
+  for (int i = 0; i < run.settings.reinit_after_rejections; ++i) ekf.step(far, run.base);
+  EXPECT_EQ(ekf.stats().reinits, 1);
+  EXPECT_EQ(ekf.stats().kalman.rejected_gate, run.settings.reinit_after_rejections);
+  EXPECT_EQ(ekf.z(), far);
+}
+
+TEST(ExtendedKalmanFilter, TheRepairRestoresAPositiveDefiniteCovariance) {
+  using Filter = ExtendedKalmanFilter<LinearModel<4, 4>>;
+  Filter ekf;
+  ekf.init(Vec4::Zero(), Mat4::Identity());
+  EXPECT_FALSE(ekf.repair());  // nothing to repair
+  EXPECT_EQ(ekf.counters().repairs, 0);
+
+  // A rotated diag(1, 2, -0.5, 3), slightly asymmetric: not positive definite.
+  Rng rng(3);
+  Mat4 B;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) B(i, j) = rng.normal();
+  const Eigen::HouseholderQR<Mat4> qr(B);
+  const Mat4 U = qr.householderQ();
+  const Vec4 lambda(1.0, 2.0, -0.5, 3.0);
+  Mat4 bad = U * lambda.asDiagonal() * U.transpose();
+  bad(0, 1) += 1e-9;
+  ekf.set_covariance_unchecked(bad);
+  EXPECT_FALSE(Filter::positive_definite(bad));
+
+  EXPECT_TRUE(ekf.repair());
+  EXPECT_EQ(ekf.counters().repairs, 1);
+  const Mat4 P = ekf.P();
+  EXPECT_TRUE((P - P.transpose()).isZero(0.0));
+  EXPECT_EQ(Eigen::LLT<Mat4>(P).info(), Eigen::Success);
+  // The positive eigenvalues survive (to the 1e-9 asymmetry), the negative one is floored.
+  const Vec4 ev = Eigen::SelfAdjointEigenSolver<Mat4>(P).eigenvalues();
+  EXPECT_NEAR(ev[0], ekf.settings().eigen_floor, 1e-8);
+  EXPECT_NEAR(ev[1], 1.0, 1e-8);
+  EXPECT_NEAR(ev[2], 2.0, 1e-8);
+  EXPECT_NEAR(ev[3], 3.0, 1e-8);
+}
+
+TEST(BalloonEkf, InitialisesFromTheFirstObservationWithItsNoise) {
+  BalloonRun run;
+  run.settings.augment_phi = true;
+  BalloonEkf ekf(run.g, run.settings);
+  ekf.reset(-1.2);
+  const Vec4 o(3.5, 4.5, 0.2, -0.1);
+  ekf.step(o, run.base);
+  EXPECT_EQ(ekf.z(), o);
+  // sigma = 0.2 |(0.5, 0.5) - (3.5, 4.5)| = 0.2 * 5 = 1: P0 = I4; phi's variance (0.2 * 1.2)^2.
+  EXPECT_LE((ekf.Sigma() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_DOUBLE_EQ(ekf.phi(), -1.2);
+  EXPECT_NEAR(ekf.phi_var(), 0.24 * 0.24, 1e-15);
+}
+
+}  // namespace
+}  // namespace bc
