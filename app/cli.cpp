@@ -8,6 +8,8 @@
 
 #include "app/commands.hpp"
 #include "app/eval/eval.hpp"
+#include "app/keys.hpp"
+#include "app/play.hpp"
 #include "app/recorder.hpp"
 
 #include <unistd.h>
@@ -15,7 +17,7 @@
 namespace bc {
 namespace {
 
-// The options every rendering subcommand shares (run, replay; later play).
+// The options every rendering subcommand shares (run, replay, play).
 struct RenderFlags {
   bool no_ring = false, no_estimate = false, no_goal = false, no_particles = false, no_plan = false, no_hud = false;
 
@@ -107,6 +109,26 @@ int run_cli(int argc, char** argv) {
   replay->add_flag("--force", po.force, "Overwrite existing output files");
   replay_flags.add(replay, po.render);
 
+  // balloon play
+  CLI::App* play = app.add_subcommand("play", "Play an episode by keys: a keyboard script headless, or live in a window (docs/keys.md)");
+  play->footer("Keys (docs/keys.md):\n" + key_help());
+  PlayOptions yo;
+  std::string play_seed_text = "1";
+  RenderFlags play_flags;
+  play->add_option("--scene", yo.scene, "Scene file (YAML, docs/scene-format.md)")->required()->type_name("FILE");
+  play->add_option("--seed", play_seed_text, "Random seed of the first episode (r adds 1)")->capture_default_str()->type_name("N");
+  play->add_option("--planner", yo.planner, "Planner at the start: naive, ekf, ekf-pf, oracle (p cycles)")
+      ->capture_default_str()
+      ->type_name("NAME");
+  play->add_option("--keys", yo.keys, "Keyboard script to play (docs/keys.md); headless it runs at full speed")->type_name("SCRIPT");
+  play->add_option("--video", yo.render.video, "Write the (last) episode as an MP4")->type_name("FILE.mp4");
+  play->add_option("--log", yo.log, "Write the (last) episode as JSON Lines, with an event line per key")->type_name("FILE.jsonl");
+  play->add_flag("--particles", yo.particles, "Write the predictor's particles into the log");
+  play->add_flag("--window", yo.window, "Show the episode in a window at real time, with the keys live");
+  play->add_flag("--quiet", yo.quiet, "Print only the summaries");
+  play->add_flag("--force", yo.force, "Overwrite existing output files");
+  play_flags.add(play, yo.render);
+
   // balloon eval, and balloon eval merge
   CLI::App* eval = app.add_subcommand("eval", "Evaluate planners over many seeded, paired trials (docs/evaluation.md)");
   EvalOptions eo;
@@ -157,6 +179,14 @@ int run_cli(int argc, char** argv) {
     }
     run_flags.apply(ro.render);
     return run_command(ro, std::cout, std::cerr);
+  }
+  if (play->parsed()) {
+    if (!parse_seed(play_seed_text, yo.seed)) {
+      std::cerr << "balloon play: --seed: '" << play_seed_text << "' is not a whole number in [0, 2^64-1]\n";
+      return kExitBadInput;
+    }
+    play_flags.apply(yo.render);
+    return play_command(yo, std::cout, std::cerr);
   }
   if (merge->parsed()) return eval_merge_command(mo, std::cout, std::cerr);
   if (eval->parsed()) {

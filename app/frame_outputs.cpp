@@ -45,6 +45,7 @@ FrameOutputs::FrameOutputs(const Scene& scene, const RenderOptions& options)
         RenderSettings s;
         s.width = options.width;
         s.height = options.height;
+        s.hud_height = options.hud_height;
         s.overlays = options.overlays;
         return s;
       }()),

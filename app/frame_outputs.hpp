@@ -20,6 +20,7 @@ struct RenderOptions {
   int png_every = 0;      // ticks between snapshots (tick % K == 0); 0: only the final frame
   int width = 800;        // px
   int height = 800;       // px
+  int hud_height = 80;    // px, the HUD strip at the top (play: kHudNoteHeight, for its score line)
   Overlays overlays;
   std::string codec = "auto";  // auto (avc1, else mp4v) | avc1 | mp4v
   // Sees every frame drawn (after the video and PNGs have it); null: frames are drawn only for the
@@ -55,6 +56,10 @@ class FrameOutputs {
   void discard();
 
   const Renderer& renderer() const { return renderer_; }
+  // For play: the overlays and the extra HUD line of the frames drawn from now on (its keys 1 to 6
+  // and the manual-mode score change them mid-episode).
+  void set_overlays(const Overlays& overlays) { renderer_.overlays() = overlays; }
+  void set_hud_note(std::string note) { stream_.set_hud_note(std::move(note)); }
   int frames() const { return stream_.frames(); }
   int video_frames() const { return video_.frames(); }
   int pngs() const { return pngs_; }

@@ -371,6 +371,19 @@ EpisodeSummary read_summary(const Line& in) {
   return s;
 }
 
+KeyEvent read_event(const Line& in, int tick_lines) {
+  in.keys({"type", "tick", "key", "action"});
+  KeyEvent e;
+  e.tick = in.integer("tick", 0, kMaxTicks);
+  if (e.tick != tick_lines) {
+    in.fail("tick", std::to_string(e.tick) + " (expected " + std::to_string(tick_lines) +
+                        ", the tick of the next tick line: an event comes just before it)");
+  }
+  e.key = in.text("key");
+  e.action = in.text("action");
+  return e;
+}
+
 }  // namespace
 
 LogError::LogError(const std::string& file_name, int line_number, const std::string& field_name,
@@ -439,6 +452,10 @@ std::string summary_line(const EpisodeSummary& s) {
 
 std::string summary_json(const EpisodeSummary& s) { return dump(summary_object(s, false)); }
 
+std::string event_line(const KeyEvent& e) {
+  return dump(Json{{"type", "event"}, {"tick", e.tick}, {"key", e.key}, {"action", e.action}});
+}
+
 LogWriter::LogWriter(const std::string& path, const RecordingHeader& header)
     : path_(path), out_(path, std::ios::binary | std::ios::trunc), particles_(header.particles) {
   if (!out_) throw std::runtime_error(path + ": cannot open for writing");
@@ -452,6 +469,7 @@ void LogWriter::put(const std::string& line) {
 
 void LogWriter::write(const TickRecord& r) { put(tick_line(r, particles_)); }
 void LogWriter::write_summary(const EpisodeSummary& s) { put(summary_line(s)); }
+void LogWriter::write_event(const KeyEvent& e) { put(event_line(e)); }
 
 void LogWriter::close() {
   if (!out_.is_open()) return;
@@ -510,6 +528,7 @@ Recording parse_log(const std::string& text, const std::string& file) {
         if (r.tick > rec.header.scene.ticks()) in.fail("tick", "beyond the scene's " + std::to_string(rec.header.scene.ticks()) + " ticks");
         rec.records.push_back(std::move(r));
       } else if (type == "event") {
+        rec.key_events.push_back(read_event(in, static_cast<int>(rec.records.size())));
         rec.events.push_back(dump(j));
       } else if (type == "summary") {
         rec.summary = read_summary(in);

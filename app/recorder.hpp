@@ -34,12 +34,21 @@ struct RecordingHeader {
   bool particles = false;                    // whether tick lines carry `particles`
 };
 
+// A key `balloon play` took (docs/keys.md): one event line each, just before the tick line of the
+// tick it applies at (`tick`; T for keys taken after the last tick ran).
+struct KeyEvent {
+  int tick = 0;
+  std::string key;     // the key's name, e.g. `p`, `left`
+  std::string action;  // what it did, e.g. `planner ekf`, `base +x`, `ignored: paused`
+};
+
 // One complete log read back.
 struct Recording {
   RecordingHeader header;
   std::vector<TickRecord> records;  // ticks 0..k, consecutive; the last one is the final state
   EpisodeSummary summary;
   std::vector<std::string> events;  // `"type":"event"` lines, as their JSON text (play's keys)
+  std::vector<KeyEvent> key_events; // the same lines, read
 };
 
 // A malformed log: `FILE:LINE: field: what is wrong`. The reader throws nothing else.
@@ -59,6 +68,7 @@ std::string scene_to_json(const Scene& scene);
 std::string header_line(const RecordingHeader& header);
 std::string tick_line(const TickRecord& r, bool particles);
 std::string summary_line(const EpisodeSummary& s);
+std::string event_line(const KeyEvent& e);
 // The summary as a JSON object (the summary line without its "type").
 std::string summary_json(const EpisodeSummary& s);
 
@@ -69,6 +79,7 @@ class LogWriter {
   LogWriter(const std::string& path, const RecordingHeader& header);
   void write(const TickRecord& r);
   void write_summary(const EpisodeSummary& s);
+  void write_event(const KeyEvent& e);
   // Flushes and closes; throws std::runtime_error if any write failed (disk full, ...).
   void close();
 

@@ -242,8 +242,11 @@ void Renderer::draw_hud(const FrameInput& in, const TickRecord& r, double t, cv:
        x, 20);
   std::string line2 = format("d %.3f m   phi told %+.3f  true %+.3f   tick compute %.2f ms", r.distance, r.phi_told,
                              r.phi_true, r.tick_ms);
-  if (!in.hud_note.empty()) line2 += "   " + in.hud_note;
+  // A strip of kHudNoteHeight px or more gives the note a line of its own (below the legend).
+  const bool note_line = settings_.hud_height >= kHudNoteHeight;
+  if (!in.hud_note.empty() && !note_line) line2 += "   " + in.hud_note;
   text(img, line2, x, 42);
+  if (!in.hud_note.empty() && note_line) text(img, in.hud_note, x, 86);
 
   // The legend: one swatch per element drawn.
   const Overlays& ov = settings_.overlays;

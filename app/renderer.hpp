@@ -44,6 +44,10 @@ struct Overlays {
   bool hud = true;        // text panel and legend
 };
 
+// A HUD strip at least this tall (px) shows FrameInput::hud_note on a line of its own; a shorter one
+// appends the note to the second line.
+constexpr int kHudNoteHeight = 100;
+
 struct RenderSettings {
   int width = 800;            // px
   int height = 800;           // px

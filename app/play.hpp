@@ -1,0 +1,45 @@
+#pragma once
+// `balloon play` (docs/keys.md): the episode loop of `run`, driven by the key map of app/keys.hpp,
+// from a keyboard script (headless, at full speed, the same log bytes every time) and/or live in a
+// window at real time (app/window.hpp). The function returns the exit code; app/cli.cpp only parses.
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+#include "app/frame_outputs.hpp"
+#include "app/sim/tick_record.hpp"
+
+namespace bc {
+
+struct PlayOptions {
+  std::string scene;               // scene file
+  std::string planner = "ekf-pf";  // the planner at tick 0; `p` cycles through planner_names()
+  std::uint64_t seed = 1;          // the first episode's seed; each `r` adds 1
+  std::string keys;                // keyboard script; empty: none
+  std::string log;                 // JSON Lines log of the last episode; empty: none
+  bool particles = false;          // write the particles into the log
+  bool window = false;             // show the frames at real time with the key map live
+  bool quiet = false;              // no notes on the files written
+  bool force = false;              // overwrite existing outputs
+  // Video, PNG directory (also where snapshots go), frame size and the overlays at the start.
+  RenderOptions render;
+  // Sees each record after it is logged (t = 0..k, then the final state), for tests.
+  std::function<void(const TickRecord&)> on_tick;
+};
+
+// `balloon play`: one summary line per episode on `out` (an episode left by `r` before T adds
+// `restarted=true`); notes and errors on `err`. Bad input (scene, planner, script, no display for
+// --window, outputs) is exit 2 before anything runs; SIGINT / SIGTERM stop at the end of the tick
+// (exit 130); `q` and the end of the episode exit 0.
+int play_command(const PlayOptions& options, std::ostream& out, std::ostream& err);
+
+// Where the snapshots of `s` / `c` go: the --png directory, else the directory of the video, else
+// that of the log, else the current directory.
+std::string snapshot_dir(const PlayOptions& options);
+
+// The snapshot name of a tick: DIR/snapshot-seed<S>-tick-0042.png; `-2`, `-3`, ... is appended
+// before `.png` while that name exists (a snapshot never overwrites a file).
+std::string snapshot_path(const std::string& dir, std::uint64_t seed, int tick);
+
+}  // namespace bc
