@@ -126,7 +126,9 @@ IlqrSolver::IlqrSolver(const RobotParams& robot, const std::vector<Rect>& obstac
   avoid_.reserve(n + 1);
 }
 
-void IlqrSolver::set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight) {
+void IlqrSolver::set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight,
+                                     double arm_margin) {
+  avoid_arm_margin_ = arm_margin;
   avoid_.assign(path.begin(), path.begin() + static_cast<std::ptrdiff_t>(
                                                   std::min(path.size(), static_cast<std::size_t>(max_horizon_) + 1)));
   avoid_margin_ = margin;
@@ -135,7 +137,10 @@ void IlqrSolver::set_moving_obstacle(const std::vector<Vec2>& path, double margi
 
 double IlqrSolver::avoid_penalty(int t, const Vec8& x) const {
   if (static_cast<std::size_t>(t) >= avoid_.size()) return 0.0;
-  return disc_penalty(x.head<2>(), avoid_[static_cast<std::size_t>(t)], avoid_margin_, avoid_weight_).value;
+  const Vec2& c = avoid_[static_cast<std::size_t>(t)];
+  double value = disc_penalty(x.head<2>(), c, avoid_margin_, avoid_weight_).value;
+  if (avoid_arm_margin_ > 0.0) value += arm_disc_penalty(cost_.robot(), x, c, avoid_arm_margin_, avoid_weight_).value;
+  return value;
 }
 
 void IlqrSolver::resize_buffers(int n) {
@@ -186,9 +191,15 @@ bool IlqrSolver::backward_pass(const Vec2& goal, double mu, double& dV1, double&
   cost_.terminal_derivatives(x_[n], goal, Vx, Vxx);
   const auto add_avoid = [&](int t, Vec8& gx, Mat8& hxx) {
     if (static_cast<std::size_t>(t) >= avoid_.size()) return;
-    const BasePenalty a = disc_penalty(x_[t].head<2>(), avoid_[static_cast<std::size_t>(t)], avoid_margin_, avoid_weight_);
+    const Vec2& c = avoid_[static_cast<std::size_t>(t)];
+    const BasePenalty a = disc_penalty(x_[t].head<2>(), c, avoid_margin_, avoid_weight_);
     gx.head<2>() += a.grad;
     hxx.topLeftCorner<2, 2>() += a.hess;
+    if (avoid_arm_margin_ > 0.0) {
+      const ArmPenalty arm = arm_disc_penalty(cost_.robot(), x_[t], c, avoid_arm_margin_, avoid_weight_);
+      gx.head<4>() += arm.grad;
+      hxx.topLeftCorner<4, 4>() += arm.hess;
+    }
   };
   add_avoid(n, Vx, Vxx);
   dV1 = 0.0;

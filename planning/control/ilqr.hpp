@@ -127,7 +127,8 @@ class IlqrSolver {
   // centre at tick t of the next solves (t = 0 is x0's tick; ticks past the path's end are free),
   // penalised by disc_penalty(p_R(t), path[t], margin, weight) in the running and terminal costs.
   // The base running into the balloon knocks it off the path the goal was predicted on.
-  void set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight);
+  // `arm_margin` > 0 keeps the colliding links that far from it too (arm_disc_penalty, same weight).
+  void set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight, double arm_margin = 0.0);
   void clear_moving_obstacle() { avoid_.clear(); }
 
   const IlqrResult& result() const { return result_; }
@@ -175,6 +176,7 @@ class IlqrSolver {
   std::vector<Vec2> avoid_;
   double avoid_margin_ = 0.0;
   double avoid_weight_ = 0.0;
+  double avoid_arm_margin_ = 0.0;
 };
 
 }  // namespace bc

@@ -202,4 +202,49 @@ BasePenalty disc_penalty(const Vec2& p, const Vec2& c, double margin, double wei
   return b;
 }
 
+namespace {
+
+// Adds the hinge of one segment P(s) = a + s (b - a), whose ends have Jacobians Ja, Jb (2x4, in q).
+void add_segment_penalty(const Vec2& a, const Vec2& b, const Eigen::Matrix<double, 2, 4>& Ja,
+                         const Eigen::Matrix<double, 2, 4>& Jb, const Vec2& c, double margin, double weight,
+                         ArmPenalty& out) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 > 0.0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  const Vec2 d = a + s * ab - c;
+  const double dist = d.norm();
+  const double h = margin - dist;
+  if (h <= 0.0) return;
+  const Vec2 n = dist > 1e-12 ? Vec2(d / dist) : Vec2(1.0, 0.0);
+  const Eigen::Matrix<double, 2, 4> J = (1.0 - s) * Ja + s * Jb;
+  const Vec4 g = J.transpose() * n;  // d dist / d q
+  out.value += weight * h * h;
+  out.grad -= 2.0 * weight * h * g;
+  out.hess += 2.0 * weight * g * g.transpose();
+}
+
+}  // namespace
+
+ArmPenalty arm_disc_penalty(const RobotParams& robot, const Vec8& x, const Vec2& c, double margin, double weight) {
+  ArmPenalty out;
+  if (weight == 0.0) return out;
+  const double t1 = x[rx::kTheta1], t12 = x[rx::kTheta1] + x[rx::kTheta2];
+  const Vec2 dir1(std::cos(t1), std::sin(t1)), dir12(std::cos(t12), std::sin(t12));
+  const Vec2 perp1(-dir1.y(), dir1.x()), perp12(-dir12.y(), dir12.x());
+  const Vec2 base = x.head<2>();
+  const Vec2 elbow = base + robot.links[0] * dir1;
+  const double l2 = std::max(robot.links[1] - robot.gripper, 0.0);
+  const Vec2 hand = elbow + l2 * dir12;
+  Eigen::Matrix<double, 2, 4> Jbase = Eigen::Matrix<double, 2, 4>::Zero();
+  Jbase.leftCols<2>().setIdentity();
+  Eigen::Matrix<double, 2, 4> Jelbow = Jbase;
+  Jelbow.col(rx::kTheta1) = robot.links[0] * perp1;
+  Eigen::Matrix<double, 2, 4> Jhand = Jelbow;
+  Jhand.col(rx::kTheta1) += l2 * perp12;
+  Jhand.col(rx::kTheta2) = l2 * perp12;
+  add_segment_penalty(base, elbow, Jbase, Jelbow, c, margin, weight, out);
+  if (l2 > 0.0) add_segment_penalty(elbow, hand, Jelbow, Jhand, c, margin, weight, out);
+  return out;
+}
+
 }  // namespace bc

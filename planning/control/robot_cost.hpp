@@ -63,6 +63,18 @@ struct BasePenalty {
 // Gauss-Newton Hessian 2 weight (p - c)(p - c)^T / |p - c|^2 (positive semi-definite).
 BasePenalty disc_penalty(const Vec2& p, const Vec2& c, double margin, double weight);
 
+// The same hinge on the arm: keeps each colliding link segment (link 1 from the base to the elbow;
+// link 2 from the elbow to where its open gripper begins, RobotParams::gripper) at least `margin`
+// from c. Gradient and Gauss-Newton Hessian in q = [x_R, y_R, theta1, theta2]; the closest point of
+// each segment is held fixed in the derivative (exact where it is interior: the distance is
+// stationary there).
+struct ArmPenalty {
+  double value = 0.0;
+  Vec4 grad = Vec4::Zero();
+  Mat4 hess = Mat4::Zero();
+};
+ArmPenalty arm_disc_penalty(const RobotParams& robot, const Vec8& x, const Vec2& c, double margin, double weight);
+
 class RobotCost {
  public:
   // Copies the obstacles once; world_size is the world rectangle [0, w] x [0, h], m.

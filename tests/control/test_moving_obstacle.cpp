@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "planning/control/ilqr.hpp"
@@ -64,6 +65,39 @@ TEST(Ilqr, BaseKeepsClearOfAMovingDiscOnItsWay) {
   ASSERT_FALSE(r.failed);
   EXPECT_GT(min_distance(disc), 0.45);
   EXPECT_LT((solver.end_effector_path().back() - goal).norm(), 0.02);
+}
+
+}  // namespace
+}  // namespace bc
+
+namespace bc {
+namespace {
+
+TEST(ArmDiscPenalty, GradientMatchesFiniteDifferencesAndGripperIsFree) {
+  RobotParams robot;  // links 0.5, 0.5; gripper 0.2
+  Vec8 x = Vec8::Zero();
+  x.head<2>() = Vec2(1.0, 1.0);
+  x[rx::kTheta1] = 0.3;
+  x[rx::kTheta2] = -0.5;
+  const Vec2 elbow = elbow_position(robot, x);
+  // A point 0.05 m off link 1's middle, and one 0.05 m off link 2's colliding part.
+  const Vec2 n1(-std::sin(0.3), std::cos(0.3));
+  for (const Vec2& c : {Vec2(0.5 * (x.head<2>() + elbow) + 0.05 * n1), Vec2(elbow + 0.2 * Vec2(std::cos(-0.2), std::sin(-0.2)) + Vec2(0.0, 0.05))}) {
+    const ArmPenalty a = arm_disc_penalty(robot, x, c, 0.175, 100.0);
+    ASSERT_GT(a.value, 0.0);
+    const double h = 1e-6;
+    for (int i = 0; i < 4; ++i) {
+      Vec8 xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      const double fd = (arm_disc_penalty(robot, xp, c, 0.175, 100.0).value -
+                         arm_disc_penalty(robot, xm, c, 0.175, 100.0).value) / (2 * h);
+      EXPECT_NEAR(a.grad[i], fd, 1e-5) << "coordinate " << i;
+    }
+  }
+  // The balloon in the open gripper, at the end effector itself: no penalty (the colliding part of
+  // link 2 ends 0.2 m before the tip, beyond the 0.175 m margin).
+  EXPECT_EQ(arm_disc_penalty(robot, x, end_effector(robot, x), 0.175, 100.0).value, 0.0);
 }
 
 }  // namespace
