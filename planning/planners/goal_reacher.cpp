@@ -14,21 +14,34 @@ GoalReacher::GoalReacher(const GoalReacherSettings& settings) : settings_(settin
 
 void GoalReacher::reset(const PlannerContext& context) {
   ticks_ = context.ticks;
+  dt_ = context.dt;
+  robot_ = context.robot;
   IlqrSettings ilqr = settings_.ilqr;
   ilqr.dt = context.dt;
   solver_ = std::make_unique<IlqrSolver>(context.robot, context.map.obstacles, context.map.world_size, ilqr,
                                          std::max(context.ticks, 1));
   balloon_margin_ = context.robot.base_radius + context.map.balloon_radius + settings_.balloon_clearance;
+  arm_margin_ = settings_.arm_clearance < 0.0 ? 0.0 : context.map.balloon_radius + 0.02 + settings_.arm_clearance;
   plan_.clear();
   plan_.reserve(static_cast<std::size_t>(std::max(context.ticks, 1)));
   failures_ = 0;
+}
+
+void GoalReacher::brake_plan(const Vec8& x, int horizon) {
+  // Per axis the largest deceleration the limits allow, until the velocity is zero.
+  Vec4 v = x.tail<4>();
+  plan_.assign(static_cast<std::size_t>(horizon), Vec4::Zero());
+  for (Vec4& u : plan_) {
+    u = clamp_control(robot_, -v / dt_);
+    v += u * dt_;
+  }
 }
 
 Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug,
                       const std::vector<Vec2>* balloon_path) {
   const int horizon = std::max(ticks_ - tick, 1);
   if (balloon_path && settings_.balloon_weight > 0.0) {
-    solver_->set_moving_obstacle(*balloon_path, balloon_margin_, settings_.balloon_weight);
+    solver_->set_moving_obstacle(*balloon_path, balloon_margin_, settings_.balloon_weight, arm_margin_);
   } else {
     solver_->clear_moving_obstacle();
   }
@@ -39,11 +52,12 @@ Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debu
                                 : solver_->solve(x, goal, horizon, plan_);
   debug.solver_iterations = r.iterations;
   debug.solver_converged = r.converged;
+  debug.solver_failed = r.failed;
   debug.plan_cost = r.cost;
   if (r.failed) {
     // Keep the previous plan (already shifted); with none, brake.
     ++failures_;
-    if (plan_.empty()) plan_.assign(static_cast<std::size_t>(horizon), Vec4::Zero());
+    if (plan_.empty()) brake_plan(x, horizon);
   } else {
     plan_.assign(solver_->controls().begin(), solver_->controls().end());
     debug.ee_path.assign(solver_->end_effector_path().begin(), solver_->end_effector_path().end());

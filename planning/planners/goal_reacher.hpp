@@ -20,6 +20,9 @@ struct GoalReacherSettings {
   // balloon it bumps is knocked off the path its goal was predicted on.
   double balloon_weight = 5000.0;    // weight of the squared hinge, 1/m^2; 0 disables
   double balloon_clearance = 0.1;    // m, beyond base radius + balloon radius
+  // The links too keep clear of it (but for the open gripper): a link that sweeps the balloon knocks
+  // it away as surely as the base does.
+  double arm_clearance = 0.05;       // m, beyond balloon radius + half the link's width (0.02 m); < 0 disables
 
   // The solver's defaults with the wall-clock cap off: a cap that binds makes the result depend on
   // the machine's speed, and the project promises the same bits for the same seed.
@@ -39,9 +42,15 @@ class GoalReacher {
   int failures() const { return failures_; }
 
  private:
+  // The controls that stop the robot from x as fast as the limits allow, into plan_.
+  void brake_plan(const Vec8& x, int horizon);
+
   GoalReacherSettings settings_;
   int ticks_ = 0;
+  double dt_ = 0.1;              // s per tick
+  RobotParams robot_;
   double balloon_margin_ = 0.0;  // base radius + balloon radius + clearance, m
+  double arm_margin_ = 0.0;      // balloon radius + link half-width + arm clearance, m; 0: off
   std::unique_ptr<IlqrSolver> solver_;
   std::vector<Vec4> plan_;  // the last accepted controls, from the tick they were planned at
   int failures_ = 0;

@@ -40,12 +40,20 @@ struct PlannerContext {
   BalloonRolloutFn rollout;
 };
 
+// Faults a test injects into a planner at one tick (EpisodeOptions::faults, docs/reliability.md),
+// so that the real detection and handling paths run. A real run sets none.
+struct PlannerFaults {
+  bool indefinite_covariance = false;  // the filter's Sigma loses positive definiteness before this tick
+  bool nan_goal = false;               // the goal handed to the solver is NaN: the solve fails
+};
+
 // What the robot may know at one tick.
 struct PlannerInput {
   int tick = 0;                   // t, 0..T-1
   Vec4 observation = Vec4::Zero();  // o(t) = z + noise; may hold NaN or Inf (rejected)
   Vec8 robot = Vec8::Zero();      // x(t), fully observed
   std::optional<Vec4> truth;      // z(t): given to the oracle only
+  PlannerFaults faults;           // test hook; all false in a real run
 };
 
 // Debug data for the renderer and the log.
@@ -59,8 +67,11 @@ struct PlanDebug {
   std::vector<Vec2> ee_path;      // planned end-effector positions, t+1..T
   double nis = 0.0;               // normalised innovation squared of this tick's update
   bool observation_rejected = false;
+  int covariance_repairs = 0;     // this tick's repairs of a Sigma that was not positive definite
   int solver_iterations = 0;
   bool solver_converged = true;
+  bool solver_failed = false;     // the solve failed (non-finite cost, regularisation beyond its cap):
+                                  // the previous plan, shifted, was kept (with none, a braking one)
   double plan_cost = 0.0;
 };
 

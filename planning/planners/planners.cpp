@@ -4,6 +4,8 @@
 //   ekf     goal = the EKF's estimate now (an ablation: filtering without forward prediction)
 //   ekf-pf  goal = the particle predictor's mean at T from the EKF's belief (the paper's method)
 //   oracle  goal = the true balloon at T from the engine's own rollout (the upper bound)
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "planning/estimation/ekf.hpp"
@@ -15,6 +17,11 @@ namespace bc {
 namespace {
 
 int ticks_left(const PlannerContext& c, int tick) { return c.ticks - tick; }
+
+// PlannerFaults::nan_goal: what a diverged predictor would hand the solver.
+Vec2 faulty_goal(const PlannerInput& in, const Vec2& goal) {
+  return in.faults.nan_goal ? Vec2::Constant(std::numeric_limits<double>::quiet_NaN()) : goal;
+}
 
 class NaivePlanner final : public Planner {
  public:
@@ -33,7 +40,7 @@ class NaivePlanner final : public Planner {
     }
     // Before any usable observation, hold the end effector where it is.
     if (!has_goal_) goal_ = end_effector(context_.robot, in.robot);
-    return reacher_.act(in.tick, in.robot, goal_, debug);
+    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal_), debug);
   }
 
  private:
@@ -58,7 +65,10 @@ class FilteringPlanner : public Planner {
     reset_goal();
   }
   Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
+    if (in.faults.indefinite_covariance) make_covariance_indefinite();
+    const int repairs_before = ekf_.stats().kalman.repairs;
     const UpdateResult r = ekf_.step(in.observation, in.robot.head<2>());
+    debug.covariance_repairs = ekf_.stats().kalman.repairs - repairs_before;
     debug.nis = r.nis;
     debug.observation_rejected = !r.accepted();
     Vec2 goal = end_effector(context_.robot, in.robot);
@@ -70,7 +80,23 @@ class FilteringPlanner : public Planner {
     }
     const std::vector<Vec2>* avoid = avoid_path_;
     avoid_path_ = nullptr;
-    return reacher_.act(in.tick, in.robot, goal, debug, avoid);
+    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal), debug, avoid);
+  }
+
+  // PlannerFaults::indefinite_covariance: a position correlation of 2 (|rho| <= 1 for any
+  // covariance), as rounding could leave it; the filter's next step must repair it.
+  void make_covariance_indefinite() {
+    if (!ekf_.initialized()) return;
+    auto corrupt = [](auto& filter) {
+      auto P = filter.P();
+      P(0, 1) = P(1, 0) = 2.0 * std::sqrt(P(0, 0) * P(1, 1));
+      filter.set_covariance_unchecked(P);
+    };
+    if (ekf_.settings().augment_phi) {
+      corrupt(ekf_.filter5());
+    } else {
+      corrupt(ekf_.filter4());
+    }
   }
 
  protected:
@@ -137,7 +163,7 @@ class OraclePlanner final : public Planner {
   Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
     if (!in.truth) throw std::logic_error("oracle: the loop gave no true state");
     const Vec2 goal = context_.rollout(*in.truth, ticks_left(context_, in.tick), &path_).head<2>();
-    return reacher_.act(in.tick, in.robot, goal, debug, &path_);
+    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal), debug, &path_);
   }
 
  private:
