@@ -228,6 +228,11 @@ void add_segment_penalty(const Vec2& a, const Vec2& b, const Eigen::Matrix<doubl
 ArmPenalty arm_disc_penalty(const RobotParams& robot, const Vec8& x, const Vec2& c, double margin, double weight) {
   ArmPenalty out;
   if (weight == 0.0) return out;
+  // The arm lies within l1 + l2 of the base: a disc farther than that plus the margin touches neither
+  // segment and the penalty is zero, found without the sines and cosines (most nodes of a plan). The
+  // 1e-9 m of slack covers the rounding of the segment points.
+  const double reach = robot.links[0] + std::max(robot.links[1] - robot.gripper, 0.0) + margin + 1e-9;
+  if ((x.head<2>() - c).squaredNorm() > reach * reach) return out;
   const double t1 = x[rx::kTheta1], t12 = x[rx::kTheta1] + x[rx::kTheta2];
   const Vec2 dir1(std::cos(t1), std::sin(t1)), dir12(std::cos(t12), std::sin(t12));
   const Vec2 perp1(-dir1.y(), dir1.x()), perp12(-dir12.y(), dir12.x());

@@ -8,9 +8,10 @@
 namespace bc {
 namespace {
 
-// Particles per chunk of the batch step: small enough for registers and L1, a multiple of every
-// packet width Eigen may use.
-constexpr int kChunk = 16;
+// Particles per chunk of the batch step: a multiple of every packet width Eigen may use. 8 measured
+// fastest on x86-64 with SSE2 (docs/benchmarks.md): 16 spills more registers, 4 leaves the divider
+// idle more often.
+constexpr int kChunk = 8;
 
 // Centres closer to a contact surface than this (m) are handed to the scalar resolver; it only
 // guards against rounding in the broad phase, the resolver decides.
@@ -221,7 +222,9 @@ void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, cons
     const A dcx = X - f.center.x();
     const A dcy = Y - f.center.y();
     A r2 = dcx * dcx + dcy * dcy;
-    r2 = (r2 < soft).select(soft, r2);
+    // max(r2, soft) is (r2 < soft ? soft : r2), the scalar field's floor, NaN included: Eigen's max
+    // follows std::max. One instruction where select takes a compare and a blend.
+    r2 = r2.max(soft);
     const A s = r2.sqrt();
     A ax = k * ((-dcy) / s) + f.w_central * (-dcx);
     A ay = k * (dcx / s) + f.w_central * (-dcy);
@@ -231,7 +234,7 @@ void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, cons
       const A dx = X - o.x();
       const A dy = Y - o.y();
       A q = dx * dx + dy * dy;
-      q = (q < soft).select(soft, q);
+      q = q.max(soft);
       dispx += dx / q;
       dispy += dy / q;
     }
