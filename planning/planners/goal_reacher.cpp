@@ -7,6 +7,10 @@ namespace bc {
 IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   IlqrSettings s;
   s.max_solve_time = 0.0;
+  // The plan is solved again every tick from the last one, so a few iterations a tick suffice: with
+  // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often (paper seeds
+  // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %; docs/method.md).
+  s.max_iterations = 10;
   return s;
 }
 

@@ -24,8 +24,9 @@ struct GoalReacherSettings {
   // it away as surely as the base does.
   double arm_clearance = 0.05;       // m, beyond balloon radius + half the link's width (0.02 m); < 0 disables
 
-  // The solver's defaults with the wall-clock cap off: a cap that binds makes the result depend on
-  // the machine's speed, and the project promises the same bits for the same seed.
+  // The solver's defaults with the wall-clock cap off (a cap that binds makes the result depend on
+  // the machine's speed, and the project promises the same bits for the same seed) and 10
+  // iterations a tick instead of 50.
   static IlqrSettings default_ilqr_settings();
 };
 
