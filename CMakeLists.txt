@@ -11,6 +11,7 @@ option(BC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(BC_BUILD_TESTS "Build the tests" ON)
 option(BC_BUILD_APP "Build the balloon command (needs OpenCV, CLI11, nlohmann-json)" ON)
 option(BC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(BC_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; the fuzz preset)" OFF)
 
 # One interface target carries the flags every project target is built with.
 add_library(bc_flags INTERFACE)
@@ -45,4 +46,7 @@ endif()
 if(BC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(BC_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

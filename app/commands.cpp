@@ -100,6 +100,12 @@ std::string summary_text(const EpisodeSummary& s, const std::string& codec) {
                     " caught_at=" + (s.caught_at ? std::to_string(*s.caught_at) : std::string("none")) +
                     " contacts=" + std::to_string(s.contacts.total()) + " tick_ms_median=" + fmt("%.3f", s.tick_ms_median);
   if (!codec.empty()) out += " video=" + codec;
+  // Numerical faults (docs/reliability.md), each only when it happened: all were handled. Solves that
+  // stopped at their iteration limit are routine and stay in the log and the JSON.
+  const FaultCounts& f = s.faults;
+  if (f.observations_rejected > 0) out += " observations_rejected=" + std::to_string(f.observations_rejected);
+  if (f.covariance_repairs > 0) out += " covariance_repairs=" + std::to_string(f.covariance_repairs);
+  if (f.solver_failures > 0) out += " solver_failures=" + std::to_string(f.solver_failures);
   if (s.interrupted) out += " interrupted=true ticks=" + std::to_string(s.ticks);
   return out;
 }

@@ -47,6 +47,16 @@ Json contacts_json(const ContactCounts& c) {
               {"balloon_obstacle", c.balloon_obstacle}, {"balloon_wall", c.balloon_wall}};
 }
 
+Json tick_faults_json(const TickFaults& f) {
+  return Json{{"observation_rejected", f.observation_rejected}, {"covariance_repairs", f.covariance_repairs},
+              {"solver_failed", f.solver_failed}, {"solver_converged", f.solver_converged}};
+}
+
+Json fault_counts_json(const FaultCounts& f) {
+  return Json{{"observations_rejected", f.observations_rejected}, {"covariance_repairs", f.covariance_repairs},
+              {"solver_failures", f.solver_failures}, {"solver_not_converged", f.solver_not_converged}};
+}
+
 Json scene_json(const Scene& s) {
   Json obstacles = Json::array();
   for (const Rect& r : s.obstacles) obstacles.push_back(Json{{"center", vec(r.center)}, {"size", vec(r.size)}});
@@ -100,6 +110,7 @@ Json summary_object(const EpisodeSummary& s, bool with_type) {
               {"tick_ms_p99", num(s.tick_ms_p99)},
               {"nees_mean", s.nees_mean ? num(*s.nees_mean) : Json(nullptr)},
               {"observations_rejected", s.observations_rejected},
+              {"faults", fault_counts_json(s.faults)},
               {"interrupted", s.interrupted}};
   for (auto it = fields.begin(); it != fields.end(); ++it) j[it.key()] = it.value();
   return j;
@@ -258,6 +269,44 @@ class Line {
     return c;
   }
 
+  // The object `key` with exactly the keys `names`, as a Line; a wrong key is named `key.name`.
+  Line object(const char* key, std::initializer_list<const char*> names) const {
+    const Json& j = at(key);
+    if (!j.is_object()) fail(key, "wrong type: got " + describe(j) + " (expected an object)");
+    Line sub(file_, line_, j);
+    try {
+      sub.keys(names);
+    } catch (const LogError& e) {
+      fail(std::string(key) + "." + e.field, e.problem);
+    }
+    return sub;
+  }
+
+  TickFaults tick_faults(const char* key) const {
+    const Line sub = object(key, {"observation_rejected", "covariance_repairs", "solver_failed", "solver_converged"});
+    const std::string k = std::string(key) + ".";
+    TickFaults f;
+    f.observation_rejected = boolean(sub.at("observation_rejected"), k + "observation_rejected");
+    f.covariance_repairs = static_cast<int>(
+        integer(sub.at("covariance_repairs"), k + "covariance_repairs", 0, std::numeric_limits<int>::max()));
+    f.solver_failed = boolean(sub.at("solver_failed"), k + "solver_failed");
+    f.solver_converged = boolean(sub.at("solver_converged"), k + "solver_converged");
+    return f;
+  }
+
+  FaultCounts fault_counts(const char* key) const {
+    const Line sub =
+        object(key, {"observations_rejected", "covariance_repairs", "solver_failures", "solver_not_converged"});
+    const std::string k = std::string(key) + ".";
+    constexpr long long kMax = std::numeric_limits<int>::max();
+    FaultCounts f;
+    f.observations_rejected = static_cast<int>(integer(sub.at("observations_rejected"), k + "observations_rejected", 0, kMax));
+    f.covariance_repairs = static_cast<int>(integer(sub.at("covariance_repairs"), k + "covariance_repairs", 0, kMax));
+    f.solver_failures = static_cast<int>(integer(sub.at("solver_failures"), k + "solver_failures", 0, kMax));
+    f.solver_not_converged = static_cast<int>(integer(sub.at("solver_not_converged"), k + "solver_not_converged", 0, kMax));
+    return f;
+  }
+
  private:
   const std::string& file_;
   int line_;
@@ -311,7 +360,7 @@ RecordingHeader read_header(const Line& in, const std::string& file, int line) {
 TickRecord read_tick(const Line& in, const RecordingHeader& h) {
   in.keys({"type", "tick", "t", "planner", "mode", "balloon", "observation", "estimate", "cov", "goal", "plan",
            "robot", "control", "ee", "distance", "caught", "contacts", "tick_ms"},
-          {"particles"});
+          {"particles", "faults"});
   TickRecord r;
   r.tick = in.integer("tick", 0, kMaxTicks);
   r.t = in.real("t");
@@ -346,6 +395,7 @@ TickRecord read_tick(const Line& in, const RecordingHeader& h) {
   r.caught = in.boolean("caught");
   r.contacts = in.contacts("contacts");
   r.tick_ms = in.real("tick_ms");
+  if (in.has("faults")) r.faults = in.tick_faults("faults");
   r.phi_told = h.phi_told;
   r.phi_true = h.phi_true;
   return r;
@@ -353,7 +403,8 @@ TickRecord read_tick(const Line& in, const RecordingHeader& h) {
 
 EpisodeSummary read_summary(const Line& in) {
   in.keys({"type", "scene", "planner", "seed", "ticks", "epsilon", "success", "caught_at", "contacts",
-           "tick_ms_median", "tick_ms_p99", "nees_mean", "observations_rejected", "interrupted"});
+           "tick_ms_median", "tick_ms_p99", "nees_mean", "observations_rejected", "interrupted"},
+          {"faults"});
   EpisodeSummary s;
   s.scene = in.text("scene");
   s.planner = in.text("planner");
@@ -367,6 +418,14 @@ EpisodeSummary read_summary(const Line& in) {
   s.tick_ms_p99 = in.real("tick_ms_p99");
   if (!in.at("nees_mean").is_null()) s.nees_mean = in.real("nees_mean");
   s.observations_rejected = in.integer("observations_rejected", 0, std::numeric_limits<int>::max());
+  if (in.has("faults")) {
+    s.faults = in.fault_counts("faults");
+    if (s.faults.observations_rejected != s.observations_rejected) {
+      in.fail("faults.observations_rejected", "does not match observations_rejected");
+    }
+  } else {
+    s.faults.observations_rejected = s.observations_rejected;  // a log older than the key
+  }
   s.interrupted = in.boolean("interrupted");
   return s;
 }
@@ -443,6 +502,7 @@ std::string tick_line(const TickRecord& r, bool particles) {
   j["caught"] = r.caught;
   j["contacts"] = contacts_json(r.contacts);
   j["tick_ms"] = num(r.tick_ms);
+  j["faults"] = tick_faults_json(r.faults);
   return dump(j);
 }
 

@@ -96,7 +96,7 @@ struct FrameInput {
 
 class Renderer {
  public:
-  Renderer(const Scene& scene, const RenderSettings& settings = {});
+  explicit Renderer(const Scene& scene, const RenderSettings& settings = {});
 
   const Camera& camera() const { return camera_; }
   const RenderSettings& settings() const { return settings_; }

@@ -417,7 +417,7 @@ class Loader {
       const Pos key_pos = pos_or(key, pos);
       if (!key.IsScalar())
         fail(key_pos, here, "a key that is " + describe(key) + " " + suggest("", known));
-      const std::string name = key.Scalar();
+      const std::string& name = key.Scalar();
       const std::string field = join(path, printable(name));
       if (std::find_if(known.begin(), known.end(), [&](const char* k) { return name == k; }) ==
           known.end())

@@ -309,7 +309,11 @@ Vec4 draw_balloon_start(const Scene& scene, std::uint64_t seed) {
   }
   Rng rng(seed, Stream::kStart);
   for (int i = 0; i < kMaxTries; ++i) {
-    const Vec2 p(rng.uniform(kMargin, size.x() - kMargin), rng.uniform(kMargin, size.y() - kMargin));
+    // One draw per statement: a call's arguments are evaluated in an unspecified order (g++ took y
+    // first, clang x), and the same seed must give the same start with any compiler.
+    const double py = rng.uniform(kMargin, size.y() - kMargin);
+    const double px = rng.uniform(kMargin, size.x() - kMargin);
+    const Vec2 p(px, py);
     bool ok = (p - scene.robot.base).norm() >= kBaseClear;
     for (const Rect& r : scene.obstacles) ok = ok && (p - r.center).norm() >= kObstacleClear;
     if (!ok) continue;

@@ -310,6 +310,7 @@ EvalResult run_evaluation(const Scene& scene, const EvalOptions& o, std::ostream
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(jobs));
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   {
     std::unique_lock<std::mutex> lock(mutex);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace bc {
 namespace {
@@ -87,6 +88,11 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   in.observation = world_->observe();
   in.robot = world_->robot();
   if (planner_->needs_truth()) in.truth = world_->balloon();
+  const FaultInjection& f = options_.faults;
+  if (f.nan_observation_ticks.count(in.tick)) in.observation[0] = std::numeric_limits<double>::quiet_NaN();
+  if (f.inf_observation_ticks.count(in.tick)) in.observation[1] = std::numeric_limits<double>::infinity();
+  in.faults.indefinite_covariance = f.indefinite_covariance_ticks.count(in.tick) > 0;
+  in.faults.nan_goal = f.nan_goal_ticks.count(in.tick) > 0;
 
   debug_ = PlanDebug{};
   const auto t0 = std::chrono::steady_clock::now();
@@ -107,6 +113,13 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   record_.control = u;
   record_.tick_ms = ms;
   if (debug_.observation_rejected) ++rejected_;
+  record_.faults.observation_rejected = debug_.observation_rejected;
+  record_.faults.covariance_repairs = debug_.covariance_repairs;
+  record_.faults.solver_failed = debug_.solver_failed;
+  record_.faults.solver_converged = debug_.solver_converged;
+  faults_.covariance_repairs += debug_.covariance_repairs;
+  if (debug_.solver_failed) ++faults_.solver_failures;
+  if (!debug_.solver_converged && !debug_.solver_failed) ++faults_.solver_not_converged;
   if (debug_.has_estimate) {
     const double e = nees(record_.balloon, debug_.estimate, debug_.cov);
     if (std::isfinite(e)) {
@@ -147,6 +160,8 @@ EpisodeSummary Episode::summary() const {
   s.tick_ms_p99 = percentile(tick_ms_, 0.99);
   if (nees_count_ > 0) s.nees_mean = nees_sum_ / nees_count_;
   s.observations_rejected = rejected_;
+  s.faults = faults_;
+  s.faults.observations_rejected = rejected_;
   return s;
 }
 

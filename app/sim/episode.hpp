@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -15,11 +16,22 @@
 
 namespace bc {
 
+// Faults injected at given ticks, for the tests of docs/reliability.md: the loop corrupts the
+// observation or tells the planner to corrupt its own state, and the real detection and handling
+// paths run. Empty in a real run.
+struct FaultInjection {
+  std::set<int> nan_observation_ticks;          // o(t)[0] = NaN
+  std::set<int> inf_observation_ticks;          // o(t)[1] = +Inf
+  std::set<int> indefinite_covariance_ticks;    // PlannerFaults::indefinite_covariance
+  std::set<int> nan_goal_ticks;                 // PlannerFaults::nan_goal (the solve fails)
+};
+
 struct EpisodeOptions {
   std::string planner = "ekf-pf";  // a name of planner_names()
   std::uint64_t seed = 1;
   bool keep_particles = true;      // copy the predictor's particles into the records (for drawing)
   bool measure_time = true;        // wall-clock tick_ms; off gives 0 so logs are byte-reproducible
+  FaultInjection faults;           // test hook; empty in a real run
 };
 
 // The robot's knowledge of the episode, for a planner: built from the scene and the world's told phi.
@@ -68,6 +80,7 @@ class Episode {
   double nees_sum_ = 0.0;
   int nees_count_ = 0;
   int rejected_ = 0;
+  FaultCounts faults_;
 };
 
 // Runs a whole episode headless and returns its summary; `on_tick` (if set) sees every record,

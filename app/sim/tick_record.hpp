@@ -10,6 +10,23 @@
 
 namespace bc {
 
+// The numerical faults met at one tick (docs/reliability.md): each was detected and handled, and the
+// episode went on.
+struct TickFaults {
+  bool observation_rejected = false;  // o(t) was non-finite or failed the filter's gate: not used
+  int covariance_repairs = 0;         // Sigma was not positive definite and was repaired
+  bool solver_failed = false;         // the iLQR solve failed: the previous plan, shifted, was kept
+  bool solver_converged = true;       // false when the solve stopped at its iteration or time limit
+};
+
+// The faults of an episode, counted over its ticks.
+struct FaultCounts {
+  int observations_rejected = 0;
+  int covariance_repairs = 0;
+  int solver_failures = 0;
+  int solver_not_converged = 0;       // solves that stopped at a limit without failing
+};
+
 struct TickRecord {
   int tick = 0;                    // t: the state index this record shows, 0..T
   double t = 0.0;                  // tick * dt, s
@@ -30,6 +47,7 @@ struct TickRecord {
   bool caught = false;             // d <= catch_radius at some tick <= this one
   ContactCounts contacts;          // cumulative contacts that began up to this tick
   double tick_ms = 0.0;            // wall time of estimate + predict + plan, ms
+  TickFaults faults;               // none on the final state
   double phi_told = 0.0;
   double phi_true = 0.0;
 };
@@ -47,6 +65,7 @@ struct EpisodeSummary {
   double tick_ms_p99 = 0.0;
   std::optional<double> nees_mean; // average NEES of the filter against the truth, if it has one
   int observations_rejected = 0;
+  FaultCounts faults;              // faults.observations_rejected == observations_rejected
   bool interrupted = false;        // stopped early by SIGINT / SIGTERM
 };
 

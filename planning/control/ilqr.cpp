@@ -406,7 +406,8 @@ const IlqrResult& IlqrSolver::solve_multistart(const Vec8& x0, const Vec2& goal,
   for (int i = first; i <= detours; ++i) {
     // i = 0: straight; then +d, -d, +2d, -2d, ...
     const double side = (i % 2 == 1) ? 1.0 : -1.0;
-    const double offset = i == 0 ? 0.0 : side * multistart.detour_offset * static_cast<double>((i + 1) / 2);
+    const int multiple = (i + 1) / 2;  // 1, 1, 2, 2, ...
+    const double offset = i == 0 ? 0.0 : side * multistart.detour_offset * static_cast<double>(multiple);
     reach_guess(cost_.robot(), x0, goal, horizon, settings_.dt, offset, candidate_);
     solve_capped(x0, goal, horizon, candidate_, cap);
     if (!result_.failed && (!have_best || result_.cost < best_cost)) {

@@ -52,7 +52,7 @@ struct ParticleSettings {
 
 class ParticleGoalPredictor : public GoalPredictor {
  public:
-  ParticleGoalPredictor(const BalloonModel& model, const ParticleSettings& settings = {},
+  explicit ParticleGoalPredictor(const BalloonModel& model, const ParticleSettings& settings = {},
                         std::uint64_t seed = 0);
   std::string name() const override { return "particles"; }
   void reset(std::uint64_t seed) override;
@@ -82,7 +82,7 @@ class SigmaPointGoalPredictor : public GoalPredictor {
   static constexpr int kDim = 5;                 // n: [x, y, vx, vy, phi]
   static constexpr int kPoints = 2 * kDim + 1;   // 2n + 1
 
-  SigmaPointGoalPredictor(const BalloonModel& model, const SigmaPointSettings& settings = {});
+  explicit SigmaPointGoalPredictor(const BalloonModel& model, const SigmaPointSettings& settings = {});
   std::string name() const override { return "sigma-points"; }
   void reset(std::uint64_t) override {}  // deterministic
   const GoalPrediction& predict_joint(const Vec5& mean, const Mat5& cov, int ticks_ahead) override;

@@ -167,7 +167,7 @@ TEST(Recorder, TickLinesHaveExactlyTheDocumentedKeys) {
   const auto recs = awkward_records(scene, 2);
   const std::set<std::string> base = {"type", "tick", "t", "planner", "mode", "balloon", "observation",
                                       "estimate", "cov", "goal", "plan", "robot", "control", "ee",
-                                      "distance", "caught", "contacts", "tick_ms"};
+                                      "distance", "caught", "contacts", "tick_ms", "faults"};
   for (bool particles : {false, true}) {
     const auto j = nlohmann::json::parse(tick_line(recs[1], particles));
     std::set<std::string> keys;

@@ -450,6 +450,22 @@ TEST(WorldStart, RandomStartsRespectTheirBoundsAndClearances) {
   EXPECT_EQ(draw_balloon_start(fixed, 17), *fixed.balloon.start);
 }
 
+// Regression (found by the clang sanitizer build): x and y were drawn as the two arguments of one
+// call, whose evaluation order is unspecified, so g++ and clang gave one seed two starts (x and y
+// swapped). The draws are y, x (until the position is clear), then vx, vy.
+TEST(WorldStart, TheSameSeedGivesTheSameStartWithAnyCompiler) {
+  const Scene scene = paper_scene();
+  Rng rng(1, Stream::kStart);
+  const double y = rng.uniform(0.5, 5.5);
+  const double x = rng.uniform(0.5, 5.5);
+  const double vx = rng.normal(0.0, 0.2);
+  const double vy = rng.normal(0.0, 0.2);
+  // Seed 1's first candidate is clear of the base (1 m) and of every obstacle (0.6 m): it is taken.
+  ASSERT_GE((Vec2(x, y) - scene.robot.base).norm(), 1.0);
+  for (const Rect& r : scene.obstacles) ASSERT_GE((Vec2(x, y) - r.center).norm(), 0.6);
+  EXPECT_EQ(draw_balloon_start(scene, 1), Vec4(x, y, vx, vy));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Determinism
 

@@ -165,8 +165,11 @@ TEST(BalloonModel, BatchStepEqualsScalarStepBitwise) {
     Rng rng(7);
     std::vector<Vec4> z0(n);
     for (int i = 0; i < n; ++i) {
-      z0[i] = Vec4(rng.uniform(0.0, 6.0), rng.uniform(0.0, 6.0), rng.normal(0.0, 1.5),
-                   rng.normal(0.0, 1.5));
+      // One draw per declarator, in the order g++ evaluated the four arguments of the call this
+      // replaces (last first): the order of a call's arguments is unspecified, and clang's differs.
+      const double vy0 = rng.normal(0.0, 1.5), vx0 = rng.normal(0.0, 1.5);
+      const double y0 = rng.uniform(0.0, 6.0), x0 = rng.uniform(0.0, 6.0);
+      z0[i] = Vec4(x0, y0, vx0, vy0);
       x[i] = z0[i][0], y[i] = z0[i][1], vx[i] = z0[i][2], vy[i] = z0[i][3];
       phi[i] = rng.uniform(-1.5, 1.5);
     }
