@@ -1,6 +1,7 @@
 #include "app/keys.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -201,6 +202,9 @@ KeyScript parse_key_script(const std::string& text, const std::string& source) {
 }
 
 KeyScript read_key_script(const std::string& path) {
+  // A directory opens as a stream that reads nothing: it would pass for an empty script.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ScriptError(path, 0, 0, "is a directory (expected a key script)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScriptError(path, 0, 0, "cannot open for reading");
   std::ostringstream buf;

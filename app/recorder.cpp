@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -619,6 +620,9 @@ Recording parse_log(const std::string& text, const std::string& file) {
 }
 
 Recording read_log(const std::string& path) {
+  // A directory opens as a stream that reads nothing; say what it is rather than "empty log".
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw LogError(path, 0, "(file)", "is a directory (expected a log file)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LogError(path, 0, "(file)", "cannot open for reading");
   std::ostringstream buf;

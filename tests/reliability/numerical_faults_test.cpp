@@ -102,25 +102,22 @@ TEST(NumericalFaults, NanAndInfObservationsAreRejectedCountedAndTheEpisodeGoesOn
 }
 
 TEST(NumericalFaults, AnIndefiniteCovarianceIsRepairedCountedAndEverySigmaStaysPositiveDefinite) {
-  // ekf and ekf-pf share the filter; ekf-pf meets this fault in EveryFaultAtOnceInEveryPlanner...
-  for (const std::string planner : {"ekf"}) {
-    SCOPED_TRACE(planner);
-    const FaultyRun clean = run(planner, {});
-    EXPECT_EQ(clean.summary.faults.covariance_repairs, 0) << "the clean run needs no repair";
-    FaultInjection f;
-    f.indefinite_covariance_ticks = {10, 30, 31};
-    const FaultyRun r = run(planner, f);
-    expect_completed(r);
-    expect_summary_counts_records(r);
-    for (int t : {10, 30, 31}) EXPECT_GE(r.records[static_cast<std::size_t>(t)].faults.covariance_repairs, 1) << t;
-    EXPECT_GE(r.summary.faults.covariance_repairs, 3);
-    for (const TickRecord& t : r.records) {
-      ASSERT_TRUE(t.has_estimate);
-      // Independent of the filter's LDLT test: the smallest eigenvalue of the logged Sigma.
-      const double min_ev = Eigen::SelfAdjointEigenSolver<Mat4>(t.cov).eigenvalues().minCoeff();
-      EXPECT_GT(min_ev, 0.0) << "tick " << t.tick;
-      EXPECT_TRUE(t.estimate.allFinite()) << "tick " << t.tick;
-    }
+  // ekf here; ekf-pf has the same filter and meets this fault in EveryFaultAtOnceInEveryPlannerStillReachesT.
+  const FaultyRun clean = run("ekf", {});
+  EXPECT_EQ(clean.summary.faults.covariance_repairs, 0) << "the clean run needs no repair";
+  FaultInjection f;
+  f.indefinite_covariance_ticks = {10, 30, 31};
+  const FaultyRun r = run("ekf", f);
+  expect_completed(r);
+  expect_summary_counts_records(r);
+  for (int t : {10, 30, 31}) EXPECT_GE(r.records[static_cast<std::size_t>(t)].faults.covariance_repairs, 1) << t;
+  EXPECT_GE(r.summary.faults.covariance_repairs, 3);
+  for (const TickRecord& t : r.records) {
+    ASSERT_TRUE(t.has_estimate);
+    // Independent of the filter's LDLT test: the smallest eigenvalue of the logged Sigma.
+    const double min_ev = Eigen::SelfAdjointEigenSolver<Mat4>(t.cov).eigenvalues().minCoeff();
+    EXPECT_GT(min_ev, 0.0) << "tick " << t.tick;
+    EXPECT_TRUE(t.estimate.allFinite()) << "tick " << t.tick;
   }
 }
 
