@@ -26,6 +26,9 @@ constexpr int kTrials = 6;
 EvalOptions small_options() {
   EvalOptions o;
   o.scene = paper_scene();
+  // 3 s episodes: what these tests check (pairing, invariance to jobs and shards) does not depend on
+  // the length, and the sanitizer build runs them several times.
+  o.scene.duration = 3.0;
   o.planners = {"naive", "ekf-pf"};
   o.trials = kTrials;
   o.seed = kSeed;
@@ -96,7 +99,7 @@ void expect_same_evaluation(const EvalResult& a, const EvalResult& b) {
 TEST(Evaluation, RunsEveryPlannerOnSeedSPlusIOfEachTrial) {
   EvalOptions o = small_options();
   o.trials = 2;
-  const EvalResult r = run_evaluation(paper_scene(), o);
+  const EvalResult r = run_evaluation(o.scene, o);
   ASSERT_EQ(r.detail.size(), 4u);
   EXPECT_FALSE(r.interrupted);
   EXPECT_EQ(r.trials_completed(), 2);
@@ -114,7 +117,7 @@ TEST(Evaluation, RunsEveryPlannerOnSeedSPlusIOfEachTrial) {
     EpisodeOptions eo;
     eo.planner = planner;
     eo.seed = kSeed + 1;
-    const EpisodeSummary s = run_episode(paper_scene(), eo);
+    const EpisodeSummary s = run_episode(o.scene, eo);
     const auto& t = r.detail[2 + (std::string(planner) == "naive" ? 0 : 1)];
     EXPECT_EQ(t.eps, s.epsilon) << planner;
     EXPECT_EQ(t.caught_at, s.caught_at) << planner;
@@ -124,13 +127,13 @@ TEST(Evaluation, RunsEveryPlannerOnSeedSPlusIOfEachTrial) {
 
 // One test, so that the unsharded two-job reference is computed once per process.
 TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
-  const EvalResult ref = run_evaluation(paper_scene(), small_options());
+  const EvalResult ref = run_evaluation(small_options().scene, small_options());
   ASSERT_EQ(ref.detail.size(), 2u * kTrials);
   EXPECT_EQ(ref.jobs, 2);
   {
     EvalOptions o = small_options();
     o.jobs = 1;
-    const EvalResult one = run_evaluation(paper_scene(), o);
+    const EvalResult one = run_evaluation(o.scene, o);
     EXPECT_EQ(one.jobs, 1);
     SCOPED_TRACE("jobs 1 vs 2");
     expect_same_evaluation(one, ref);
@@ -167,16 +170,14 @@ TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
   EXPECT_EQ(dir.names(), (std::vector<std::string>{"merged.json", "shard0.json", "shard1.json", "shard2.json"}));
 }
 
-// The format tests share a small real result: 3 trials of naive and ekf-pf on the paper scene cut
-// to 3 s (each test is its own process under ctest, and only the format matters here).
+// The format tests share a small real result: 3 trials of naive and ekf-pf on small_options()'s
+// 3 s paper scene (each test is its own process under ctest, and only the format matters here).
 class Formats : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    Scene scene = paper_scene();
-    scene.duration = 3.0;
     EvalOptions o = small_options();
     o.trials = kFormatTrials;
-    reference_ = new EvalResult(run_evaluation(scene, o));
+    reference_ = new EvalResult(run_evaluation(o.scene, o));
   }
   static void TearDownTestSuite() {
     delete reference_;
