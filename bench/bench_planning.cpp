@@ -157,9 +157,16 @@ void BM_ParticlePrediction(benchmark::State& state) {
 BENCHMARK(BM_ParticlePrediction)->Unit(benchmark::kMicrosecond);
 
 // The rollout alone (BalloonModel::rollout_batch), without drawing the particles: the model's share.
+// Arg kernel: 0 the baseline kernel (SSE2), 1 AVX2 (skipped on a CPU without it).
 void BM_ParticleRolloutBatch(benchmark::State& state) {
   const Scene scene = paper_scene();
-  const BalloonModel model = paper_model(scene);
+  BalloonModel model = paper_model(scene);
+  const BatchKernel kernel = static_cast<BatchKernel>(state.range(0));
+  if (!batch_kernel_supported(kernel)) {
+    state.SkipWithError("this CPU lacks that instruction set");
+    return;
+  }
+  model.set_batch_kernel(kernel);
   const Belief b = first_belief(scene, 1);
   const Mat5 S = covariance_sqrt(b.cov);
   Rng rng(1, Stream::kParticles);
@@ -182,7 +189,7 @@ void BM_ParticleRolloutBatch(benchmark::State& state) {
   }
   set_particle_rate(state, kParticles, kTicks);
 }
-BENCHMARK(BM_ParticleRolloutBatch)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ParticleRolloutBatch)->ArgName("kernel")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // The same particles rolled out one by one with the scalar BalloonModel::rollout (what the batch
 // path replaces; the same bits).

@@ -15,6 +15,9 @@ endfunction()
 
 # model: the wind field, the balloon's map-aware model, the robot's kinematics, seeded random streams.
 bc_planning_library(bc_model model)
+# The particles' batch step takes square roots in loops the compiler vectorises only when sqrt need
+# not set errno (the results are the same; nothing reads errno).
+set_source_files_properties(model/balloon_model.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fopenmp-simd")
 # estimation: the EKF and the goal predictors (particles, sigma points).
 bc_planning_library(bc_estimation estimation bc_model)
 # control: control-limited iLQR for the robot.

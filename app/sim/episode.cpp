@@ -80,7 +80,16 @@ TickRecord Episode::base_record() const {
 }
 
 const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
-  record_ = base_record();
+  // A fresh record and debug, each keeping the last tick's vector storage (emptied): a tick then
+  // allocates nothing for them.
+  {
+    TickRecord fresh = base_record();
+    fresh.particles.swap(record_.particles);
+    fresh.ee_path.swap(record_.ee_path);
+    fresh.particles.clear();
+    fresh.ee_path.clear();
+    record_ = std::move(fresh);
+  }
   record_.mode = manual ? "manual" : "auto";
 
   PlannerInput in;
@@ -94,7 +103,14 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   in.faults.indefinite_covariance = f.indefinite_covariance_ticks.count(in.tick) > 0;
   in.faults.nan_goal = f.nan_goal_ticks.count(in.tick) > 0;
 
-  debug_ = PlanDebug{};
+  {
+    PlanDebug fresh;
+    fresh.particles.swap(debug_.particles);
+    fresh.ee_path.swap(debug_.ee_path);
+    fresh.particles.clear();
+    fresh.ee_path.clear();
+    debug_ = std::move(fresh);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   Eigen::Vector4d u = planner_->plan(in, debug_);
   const auto t1 = std::chrono::steady_clock::now();

@@ -104,6 +104,18 @@ bool cholesky_inverse(const Mat4& H, Mat4& out) {
 
 void solve_box_qp(const Mat4& H, const Vec4& g, const Vec4& lower, const Vec4& upper, const Vec4& x0,
                   const BoxQpSettings& settings, BoxQpResult& out) {
+  // Most nodes of a solve have the unconstrained minimiser -H^{-1} g inside the box: it is then the
+  // box's minimiser too, found with one factorisation and no search (H positive definite).
+  if (cholesky_inverse(H, out.free_inverse)) {
+    const Vec4 newton = -(out.free_inverse * g);
+    if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
+      out.x = newton;
+      out.free = Mask::Ones();
+      out.iterations = 1;
+      out.status = BoxQpStatus::kConverged;
+      return;
+    }
+  }
   const auto objective = [&](const Vec4& v) { return v.dot(g) + 0.5 * v.dot(H * v); };
   Vec4 x = x0.cwiseMax(lower).cwiseMin(upper);
   double value = objective(x);

@@ -2,8 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
-#include <Eigen/Core>
+// Each stage of the batch step is one loop over the lanes, vectorised as written (-fopenmp-simd,
+// planning/CMakeLists.txt) instead of being unrolled into scalar code first.
+#define BC_SIMD _Pragma("omp simd")
+
+// The batch step's AVX2 kernel: GCC and clang on x86-64 (function-level target attributes and
+// __builtin_cpu_supports); elsewhere the baseline kernel alone.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define BC_HAVE_AVX2_KERNEL 1
+#define BC_BATCH_INLINE __attribute__((always_inline)) inline
+#else
+#define BC_HAVE_AVX2_KERNEL 0
+#define BC_BATCH_INLINE inline
+#endif
 
 namespace bc {
 namespace {
@@ -20,7 +33,7 @@ constexpr double kBroadPhaseMargin = 1e-9;
 }  // namespace
 
 BalloonModel::BalloonModel(const WindField& field, const BalloonMap& map, double dt)
-    : field_(field), map_(map), dt_(dt) {
+    : field_(field), map_(map), dt_(dt), kernel_(best_batch_kernel()) {
   boxes_.reserve(map_.obstacles.size());
   for (const Rect& r : map_.obstacles) {
     const Vec2 h = 0.5 * r.size;
@@ -195,14 +208,28 @@ int BalloonModel::surfaces_near(const Vec2& p, double range, BalloonSurface* out
   return n;
 }
 
-// The field arithmetic of wind_accel (planning/model/wind_field.cpp) in the same order, on arrays.
-// Any change there must be mirrored here; the test BalloonModel.BatchStepEqualsScalarStepBitwise
-// fails otherwise.
+// The field arithmetic of wind_accel (planning/model/wind_field.cpp) in the same order, on arrays
+// of C balloons. Any change there must be mirrored here; the test
+// BalloonModel.BatchStepEqualsScalarStepBitwise fails otherwise.
+//
+// Plain loops over the C lanes, no Eigen: each stage is one loop the compiler vectorises at the
+// width of the instruction set of the function it is inlined into (chunk_baseline, chunk_avx2).
+// Only IEEE-exact operations (+ - * / sqrt, compare-and-select) in a fixed order, and no fused
+// multiply-add (-ffp-contract=off), so every width gives the same bits. min and max are written as
+// std::min and std::max define them, NaN included. sqrt vectorises because this file is compiled
+// with -fno-math-errno (planning/CMakeLists.txt).
 template <int C>
-void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, const double* phi,
-                              int m, int ticks) const {
-  using A = Eigen::Array<double, C, 1>;
-  A X, Y, VX, VY, PHI;
+BC_BATCH_INLINE void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, const double* phi,
+                                              int m, int ticks) const {
+  const WindField& f = field_;
+  const double soft = f.softening, wc = f.w_central, wo = f.w_obstacles, mu = f.friction, dt = dt_;
+  const double cx = f.center.x(), cy = f.center.y();
+  const bool paper_friction = f.friction_law == FrictionLaw::kPaper;
+  // Broad phase: a balloon closer than r to a contact surface goes to the scalar resolver.
+  const double r = map_.balloon_radius + kBroadPhaseMargin;
+  const double W = map_.world_size.x(), H = map_.world_size.y();
+
+  double X[C], Y[C], VX[C], VY[C], K[C];
   // A partial chunk is padded with copies of its first balloon, computed and dropped.
   for (int i = 0; i < C; ++i) {
     const int j = i < m ? i : 0;
@@ -210,71 +237,87 @@ void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, cons
     Y[i] = y[j];
     VX[i] = vx[j];
     VY[i] = vy[j];
-    PHI[i] = phi[j];
+    K[i] = phi[j] * f.w_circular;
   }
-  const WindField& f = field_;
-  const double soft = f.softening;
-  const A k = PHI * f.w_circular;
-  // Broad phase: a balloon closer than r to a contact surface goes to the scalar resolver.
-  const double r = map_.balloon_radius + kBroadPhaseMargin;
 
   for (int t = 0; t < ticks; ++t) {
-    const A dcx = X - f.center.x();
-    const A dcy = Y - f.center.y();
-    A r2 = dcx * dcx + dcy * dcy;
-    // max(r2, soft) is (r2 < soft ? soft : r2), the scalar field's floor, NaN included: Eigen's max
-    // follows std::max. One instruction where select takes a compare and a blend.
-    r2 = r2.max(soft);
-    const A s = r2.sqrt();
-    A ax = k * ((-dcy) / s) + f.w_central * (-dcx);
-    A ay = k * (dcx / s) + f.w_central * (-dcy);
-
-    A dispx = A::Zero(), dispy = A::Zero();
+    double AX[C], AY[C], DX[C], DY[C], CL[C];
+    BC_SIMD
+    for (int i = 0; i < C; ++i) {
+      const double dcx = X[i] - cx;
+      const double dcy = Y[i] - cy;
+      double r2 = dcx * dcx + dcy * dcy;
+      r2 = r2 < soft ? soft : r2;  // std::max(r2, soft)
+      const double inv_s = 1.0 / std::sqrt(r2);
+      AX[i] = K[i] * ((-dcy) * inv_s) + wc * (-dcx);
+      AY[i] = K[i] * (dcx * inv_s) + wc * (-dcy);
+      DX[i] = 0.0;
+      DY[i] = 0.0;
+    }
     for (const Vec2& o : f.obstacle_centers) {
-      const A dx = X - o.x();
-      const A dy = Y - o.y();
-      A q = dx * dx + dy * dy;
-      q = q.max(soft);
-      dispx += dx / q;
-      dispy += dy / q;
+      const double ox = o.x(), oy = o.y();
+      BC_SIMD
+      for (int i = 0; i < C; ++i) {
+        const double dx = X[i] - ox;
+        const double dy = Y[i] - oy;
+        double q = dx * dx + dy * dy;
+        q = q < soft ? soft : q;
+        const double inv_q = 1.0 / q;
+        DX[i] += dx * inv_q;
+        DY[i] += dy * inv_q;
+      }
     }
-    ax = ax + f.w_obstacles * dispx;
-    ay = ay + f.w_obstacles * dispy;
-
-    const A v2 = VX * VX + VY * VY;
-    if (f.friction_law == FrictionLaw::kPaper) {
-      const A q = (-f.friction) * v2;
-      const A sx = (VX > 0.0).template cast<double>() - (VX < 0.0).template cast<double>();
-      const A sy = (VY > 0.0).template cast<double>() - (VY < 0.0).template cast<double>();
-      ax = ax + q * sx;
-      ay = ay + q * sy;
+    // The friction law is fixed per model: one loop each, without a branch inside.
+    if (paper_friction) {
+      BC_SIMD
+      for (int i = 0; i < C; ++i) {
+        const double q = (-mu) * (VX[i] * VX[i] + VY[i] * VY[i]);
+        const double sx = (VX[i] > 0.0 ? 1.0 : 0.0) - (VX[i] < 0.0 ? 1.0 : 0.0);
+        const double sy = (VY[i] > 0.0 ? 1.0 : 0.0) - (VY[i] < 0.0 ? 1.0 : 0.0);
+        AX[i] = (AX[i] + wo * DX[i]) + q * sx;
+        AY[i] = (AY[i] + wo * DY[i]) + q * sy;
+      }
     } else {
-      const A q = (-f.friction) * v2.sqrt();
-      ax = ax + q * VX;
-      ay = ay + q * VY;
+      BC_SIMD
+      for (int i = 0; i < C; ++i) {
+        const double q = (-mu) * std::sqrt(VX[i] * VX[i] + VY[i] * VY[i]);
+        AX[i] = (AX[i] + wo * DX[i]) + q * VX[i];
+        AY[i] = (AY[i] + wo * DY[i]) + q * VY[i];
+      }
     }
-
-    VX = VX + ax * dt_;
-    VY = VY + ay * dt_;
-    X = X + VX * dt_;
-    Y = Y + VY * dt_;
-
-    A clear = A::Constant(1e300);
+    BC_SIMD
+    for (int i = 0; i < C; ++i) {
+      VX[i] = VX[i] + AX[i] * dt;
+      VY[i] = VY[i] + AY[i] * dt;
+      X[i] = X[i] + VX[i] * dt;
+      Y[i] = Y[i] + VY[i] * dt;
+      CL[i] = 1e300;
+    }
+    // The smallest clearance to a contact surface, > 0 when there is certainly no contact.
+    const auto min = [](double a, double b) { return b < a ? b : a; };  // std::min
+    const auto max = [](double a, double b) { return a < b ? b : a; };  // std::max
     if (map_.collide_walls) {
-      const double W = map_.world_size.x(), H = map_.world_size.y();
-      clear = clear.min(X - r).min((W - r) - X).min(Y - r).min((H - r) - Y);
+      BC_SIMD
+      for (int i = 0; i < C; ++i) {
+        CL[i] = min(min(min(min(CL[i], X[i] - r), (W - r) - X[i]), Y[i] - r), (H - r) - Y[i]);
+      }
     }
     if (map_.collide_obstacles) {
       for (const Box& b : boxes_) {
-        // > 0 outside the box grown by r (then there is no contact); <= 0 maybe a contact.
-        const A out_x = ((b.lo_x - r) - X).max(X - (b.hi_x + r));
-        const A out_y = ((b.lo_y - r) - Y).max(Y - (b.hi_y + r));
-        clear = clear.min(out_x.max(out_y));
+        BC_SIMD
+        for (int i = 0; i < C; ++i) {
+          // > 0 outside the box grown by r (then there is no contact); <= 0 maybe a contact.
+          const double out_x = max((b.lo_x - r) - X[i], X[i] - (b.hi_x + r));
+          const double out_y = max((b.lo_y - r) - Y[i], Y[i] - (b.hi_y + r));
+          CL[i] = min(CL[i], max(out_x, out_y));
+        }
       }
     }
-    if (!(clear.minCoeff() > 0.0)) {
+    bool any = false;
+    for (int i = 0; i < C; ++i) any |= !(CL[i] > 0.0);
+    if (any) {
       for (int i = 0; i < C; ++i) {  // the padding too, so that it stays finite
-        if (!(clear[i] > 0.0)) resolve(X[i], Y[i], VX[i], VY[i], nullptr);
+        if (!(CL[i] > 0.0)) resolve(X[i], Y[i], VX[i], VY[i], nullptr);
       }
     }
   }
@@ -287,10 +330,63 @@ void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, cons
   }
 }
 
+void BalloonModel::chunk_baseline(double* x, double* y, double* vx, double* vy, const double* phi, int m,
+                                  int ticks) const {
+  step_chunk<kChunk>(x, y, vx, vy, phi, m, ticks);
+}
+
+#if BC_HAVE_AVX2_KERNEL
+// The same code compiled for AVX2 (4 doubles a vector instead of SSE2's 2), used when the CPU has it.
+// step_chunk is inlined into it, so no AVX2 code escapes into functions the baseline path calls.
+__attribute__((target("avx2"))) void BalloonModel::chunk_avx2(double* x, double* y, double* vx, double* vy,
+                                                              const double* phi, int m, int ticks) const {
+  step_chunk<kChunk>(x, y, vx, vy, phi, m, ticks);
+}
+#else
+void BalloonModel::chunk_avx2(double* x, double* y, double* vx, double* vy, const double* phi, int m,
+                              int ticks) const {
+  chunk_baseline(x, y, vx, vy, phi, m, ticks);
+}
+#endif
+
+bool batch_kernel_supported(BatchKernel kernel) {
+  switch (kernel) {
+    case BatchKernel::kBaseline:
+      return true;
+    case BatchKernel::kAvx2:
+#if BC_HAVE_AVX2_KERNEL
+      return __builtin_cpu_supports("avx2");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+BatchKernel best_batch_kernel() {
+  // AVX2, not AVX-512 where the CPU has both: 8 lanes in one register measured 10 % slower than two
+  // registers of 4 (docs/benchmarks.md).
+  return batch_kernel_supported(BatchKernel::kAvx2) ? BatchKernel::kAvx2 : BatchKernel::kBaseline;
+}
+
+void BalloonModel::set_batch_kernel(BatchKernel kernel) {
+  if (!batch_kernel_supported(kernel)) throw std::invalid_argument("balloon model: this CPU lacks that batch kernel");
+  kernel_ = kernel;
+}
+
+void BalloonModel::run_chunk(double* x, double* y, double* vx, double* vy, const double* phi, int m,
+                             int ticks) const {
+  if (kernel_ == BatchKernel::kAvx2) {
+    chunk_avx2(x, y, vx, vy, phi, m, ticks);
+  } else {
+    chunk_baseline(x, y, vx, vy, phi, m, ticks);
+  }
+}
+
 void BalloonModel::step_batch(double* x, double* y, double* vx, double* vy, const double* phi,
                               int n) const {
   for (int i0 = 0; i0 < n; i0 += kChunk) {
-    step_chunk<kChunk>(x + i0, y + i0, vx + i0, vy + i0, phi + i0, std::min(kChunk, n - i0), 1);
+    run_chunk(x + i0, y + i0, vx + i0, vy + i0, phi + i0, std::min(kChunk, n - i0), 1);
   }
 }
 
@@ -298,7 +394,7 @@ void BalloonModel::rollout_batch(double* x, double* y, double* vx, double* vy, c
                                  int n, int ticks) const {
   // Chunk-major: each chunk stays in registers and L1 for all its ticks.
   for (int i0 = 0; i0 < n; i0 += kChunk) {
-    step_chunk<kChunk>(x + i0, y + i0, vx + i0, vy + i0, phi + i0, std::min(kChunk, n - i0), ticks);
+    run_chunk(x + i0, y + i0, vx + i0, vy + i0, phi + i0, std::min(kChunk, n - i0), ticks);
   }
 }
 

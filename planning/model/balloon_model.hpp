@@ -45,6 +45,15 @@ struct BalloonStepJacobian {
   Vec4 dphi = Vec4::Zero();
 };
 
+// The compiled variants of the batch step. They give the same bits (a test holds them so); the
+// widest the CPU supports is chosen when a model is made.
+enum class BatchKernel {
+  kBaseline,  // the build's own instruction set (SSE2 on x86-64)
+  kAvx2,      // AVX2, on x86-64 CPUs that have it
+};
+bool batch_kernel_supported(BatchKernel kernel);
+BatchKernel best_batch_kernel();
+
 class BalloonModel {
  public:
   BalloonModel() = default;
@@ -79,6 +88,10 @@ class BalloonModel {
   // `ticks` ticks of step_batch.
   void rollout_batch(double* x, double* y, double* vx, double* vy, const double* phi, int n,
                      int ticks) const;
+  // The batch kernel in use (best_batch_kernel() unless set); set_batch_kernel throws
+  // std::invalid_argument for one the CPU lacks.
+  BatchKernel batch_kernel() const { return kernel_; }
+  void set_batch_kernel(BatchKernel kernel);
 
  private:
   // Contact resolution on scalars: the one code both paths use.
@@ -86,10 +99,15 @@ class BalloonModel {
   template <int C>
   void step_chunk(double* x, double* y, double* vx, double* vy, const double* phi, int m,
                   int ticks) const;
+  // step_chunk compiled per kernel, and the dispatch between them.
+  void chunk_baseline(double* x, double* y, double* vx, double* vy, const double* phi, int m, int ticks) const;
+  void chunk_avx2(double* x, double* y, double* vx, double* vy, const double* phi, int m, int ticks) const;
+  void run_chunk(double* x, double* y, double* vx, double* vy, const double* phi, int m, int ticks) const;
 
   WindField field_;
   BalloonMap map_;
   double dt_ = 0.1;
+  BatchKernel kernel_ = BatchKernel::kBaseline;
   // Obstacle boxes as bounds, and the centres the dispersion field pushes from, unpacked once.
   struct Box {
     double lo_x, lo_y, hi_x, hi_y;

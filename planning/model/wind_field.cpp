@@ -60,13 +60,19 @@ Mat2 friction_jacobian(const Vec2& v, double mu, FrictionLaw law) {
 
 }  // namespace
 
+// Both fields multiply by a reciprocal rather than divide per component: one division where there
+// were two, and the particles' batch step (balloon_model.cpp) is bound by the divider.
 Vec2 field_circular(const Vec2& d, double softening) {
-  return Vec2(-d.y(), d.x()) / std::sqrt(floored_r2(d, softening).r2);
+  const double inv = 1.0 / std::sqrt(floored_r2(d, softening).r2);
+  return Vec2(-d.y() * inv, d.x() * inv);
 }
 
 Vec2 field_central(const Vec2& d) { return -d; }
 
-Vec2 field_disperse(const Vec2& d, double softening) { return d / floored_r2(d, softening).r2; }
+Vec2 field_disperse(const Vec2& d, double softening) {
+  const double inv = 1.0 / floored_r2(d, softening).r2;
+  return Vec2(d.x() * inv, d.y() * inv);
+}
 
 Vec2 friction_accel(const Vec2& v, double mu, FrictionLaw law) {
   if (law == FrictionLaw::kPaper) {

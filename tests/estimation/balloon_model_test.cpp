@@ -155,10 +155,16 @@ TEST(BalloonModel, FreeFlightFollowsTheIndependentReferenceTrajectories) {
 
 TEST(BalloonModel, BatchStepEqualsScalarStepBitwise) {
   const Scene scene = paper_scene();
+  // Every batch kernel this CPU runs (the baseline always; AVX2 on most x86-64 machines).
+  std::vector<BatchKernel> kernels = {BatchKernel::kBaseline};
+  if (batch_kernel_supported(BatchKernel::kAvx2)) kernels.push_back(BatchKernel::kAvx2);
+  for (const BatchKernel kernel : kernels)
   for (FrictionLaw law : {FrictionLaw::kPaper, FrictionLaw::kQuadratic}) {
+    SCOPED_TRACE("batch kernel " + std::to_string(static_cast<int>(kernel)));
     WindField f = make_wind_field(scene);
     f.friction_law = law;
-    const BalloonModel g(f, make_balloon_map(scene), scene.dt);
+    BalloonModel g(f, make_balloon_map(scene), scene.dt);
+    g.set_batch_kernel(kernel);
     // 37 balloons (two full chunks and a partial one), many of them near walls and boxes.
     constexpr int n = 37;
     double x[n], y[n], vx[n], vy[n], phi[n];
@@ -194,6 +200,18 @@ TEST(BalloonModel, BatchStepEqualsScalarStepBitwise) {
       ASSERT_EQ(std::memcmp(b, z[i].data(), sizeof b), 0) << "balloon " << i;
     }
   }
+}
+
+TEST(BalloonModel, TheWidestSupportedBatchKernelIsChosenAndAnUnsupportedOneRefused) {
+  const Scene scene = paper_scene();
+  BalloonModel g(make_wind_field(scene), make_balloon_map(scene), scene.dt);
+  EXPECT_EQ(g.batch_kernel(), batch_kernel_supported(BatchKernel::kAvx2) ? BatchKernel::kAvx2 : BatchKernel::kBaseline);
+  EXPECT_TRUE(batch_kernel_supported(BatchKernel::kBaseline));
+  if (!batch_kernel_supported(BatchKernel::kAvx2)) {
+    EXPECT_THROW(g.set_batch_kernel(BatchKernel::kAvx2), std::invalid_argument);
+  }
+  g.set_batch_kernel(BatchKernel::kBaseline);
+  EXPECT_EQ(g.batch_kernel(), BatchKernel::kBaseline);
 }
 
 TEST(BalloonModel, ABalloonNeverEndsInsideAnObstacleOrOutsideTheWorld) {
