@@ -880,7 +880,7 @@ def box_qp(H, g, G, lower, upper, x0):
 
 class Ilqr:
     TOL_ABS, TOL_REL = 1e-6, 1e-4
-    LS_STEPS, LS_ACCEPT = 5, 1e-4
+    LS_STEPS, LS_ACCEPT = 10, 1e-4
     MU_MIN, MU_MAX, MU_F = 1e-6, 1e10, 1.6
     MU_LOWER_ABOVE, MU_RAISE_BELOW = 0.5, 0.1
 

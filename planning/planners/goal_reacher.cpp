@@ -9,14 +9,9 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   s.max_solve_time = 0.0;
   // The plan is solved again every tick from the last one, so a few iterations a tick suffice: with
   // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often (paper seeds
-  // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %), and 7 with the shorter line search below another
-  // 20 % less for as many again (seeds 20001-20300: paper 99.7 % vs 99.0 %, gusty 89.3 % vs 87.7 %;
-  // docs/method.md).
+  // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %), and with 7 another 25 % less for as many again
+  // (gusty seeds 1-500: ekf-pf 88.8 % vs 88.6 %, oracle 96.0 % vs 94.4 %; docs/method.md).
   s.max_iterations = 7;
-  // Alphas 1 .. 1/16 instead of 1 .. 1/512: a step that needs less is better retried with more
-  // damping, and a failed search then costs 5 rollouts, not 10 (15-20 % faster episodes, as many
-  // catches: seeds 20001-20300, paper 99.7 % either way, gusty 89.3 % vs 90.0 %).
-  s.line_search_steps = 5;
   return s;
 }
 
