@@ -1,14 +1,14 @@
 #pragma once
 // Where the frames of an episode go: an MP4, PNG snapshots, and (for tests and `play`) a callback.
 // Shared by run and replay (and later play), so that they render the same frame sequence the same
-// way. Every file is written under a temporary name and renamed on commit() (app/output_files.hpp).
+// way. Every file is written under a temporary name and renamed on commit() (app/sim/output_files.hpp).
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "app/output_files.hpp"
+#include "app/sim/output_files.hpp"
 #include "app/renderer.hpp"
 #include "app/video.hpp"
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/sim/episode.hpp"
+#include "app/sim/percentile.hpp"
 #include "bench/bench_common.hpp"
 #include "planning/control/ilqr.hpp"
 #include "planning/estimation/ekf.hpp"
@@ -356,11 +357,6 @@ EpisodeOptions eval_options(const std::string& planner, std::uint64_t seed) {
   return o;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 
 // Episode::step of an ekf-pf episode (observe, EKF, particle goal, iLQR, Box2D step, record) on its
 // warm ticks 1..T-1; tick 0 (the cold start) runs untimed. Restart ticks (10, 20, ...: multi-start

@@ -1,7 +1,5 @@
 #include "app/eval/eval_files.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -12,32 +10,6 @@
 namespace bc::eval {
 namespace fs = std::filesystem;
 
-namespace {
-fs::path parent_of(const std::string& path) {
-  const fs::path p(path);
-  return p.has_parent_path() ? p.parent_path() : fs::path(".");
-}
-}  // namespace
-
-std::string partial_path(const std::string& final_path) {
-  const fs::path p(final_path);
-  const std::string name = p.stem().string() + ".partial-" + std::to_string(static_cast<long>(::getpid())) +
-                           p.extension().string();
-  return p.has_parent_path() ? (p.parent_path() / name).string() : name;
-}
-
-std::optional<std::string> output_problem(const std::string& path, bool force) {
-  if (path.empty()) return std::string("empty file name");
-  std::error_code ec;
-  const fs::path dir = parent_of(path);
-  if (!fs::is_directory(dir, ec)) return path + ": directory " + dir.string() + " does not exist";
-  if (::access(dir.c_str(), W_OK | X_OK) != 0) return path + ": directory " + dir.string() + " is not writable";
-  const fs::file_status st = fs::status(path, ec);
-  if (fs::is_directory(st)) return path + ": is a directory";
-  if (fs::exists(st) && !force) return path + ": exists (pass --force to overwrite)";
-  return std::nullopt;
-}
-
 bool has_png_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -45,20 +17,11 @@ bool has_png_extension(const std::string& path) {
 }
 
 bool write_atomically(const std::string& final_path, const std::function<bool(const std::string&)>& write) {
-  const std::string temp = partial_path(final_path);
-  std::error_code ec;
-  bool ok = false;
   try {
-    ok = write(temp);
-  } catch (...) {
-    ok = false;
+    return bc::write_atomically(final_path, write);
+  } catch (...) {  // bc::write_atomically has removed the temporary file
+    return false;
   }
-  if (ok) {
-    fs::rename(temp, final_path, ec);
-    ok = !ec;
-  }
-  if (!ok) fs::remove(temp, ec);
-  return ok;
 }
 
 bool write_text_atomically(const std::string& final_path, const std::string& text) {

@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "app/sim/percentile.hpp"
+
 namespace bc::eval {
 
 // z for a two-sided 95 % interval: Phi^-1(0.975).
@@ -24,9 +26,8 @@ double mcnemar_exact_p(int b, int c);
 double mean(const std::vector<double>& v);
 // Sample standard deviation (divisor n - 1); NaN for fewer than two values.
 double stddev(const std::vector<double>& v);
-// The q-quantile (0 <= q <= 1) by linear interpolation between order statistics (Hyndman-Fan type 7,
-// the default of R and NumPy): position q (n - 1) in the sorted list. NaN for an empty list.
-double percentile(std::vector<double> v, double q);
+// percentile (app/sim/percentile.hpp): type 7 quantiles, NaN for an empty list.
+using bc::percentile;
 inline double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
 }  // namespace bc::eval

@@ -6,19 +6,9 @@
 #include <cmath>
 #include <limits>
 
+#include "app/sim/percentile.hpp"
+
 namespace bc {
-namespace {
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-
-}  // namespace
 
 double nees(const Vec4& truth, const Vec4& estimate, const Mat4& cov) {
   const Vec4 e = truth - estimate;
@@ -172,8 +162,9 @@ EpisodeSummary Episode::summary() const {
   s.success = s.epsilon <= scene_.catch_radius;
   s.caught_at = world_->caught_at();
   s.contacts = world_->contacts();
-  s.tick_ms_median = percentile(tick_ms_, 0.5);
-  s.tick_ms_p99 = percentile(tick_ms_, 0.99);
+  // An episode of no ticks spent no time planning.
+  s.tick_ms_median = tick_ms_.empty() ? 0.0 : percentile(tick_ms_, 0.5);
+  s.tick_ms_p99 = tick_ms_.empty() ? 0.0 : percentile(tick_ms_, 0.99);
   if (nees_count_ > 0) s.nees_mean = nees_sum_ / nees_count_;
   s.observations_rejected = rejected_;
   s.faults = faults_;

@@ -1,4 +1,4 @@
-#include "app/output_files.hpp"
+#include "app/sim/output_files.hpp"
 
 #include <signal.h>
 #include <sys/stat.h>
