@@ -5,8 +5,14 @@
 #include <stdexcept>
 
 // Each stage of the batch step is one loop over the lanes, vectorised as written (-fopenmp-simd,
-// planning/CMakeLists.txt) instead of being unrolled into scalar code first.
+// planning/CMakeLists.txt) instead of being unrolled by GCC into scalar code first. clang's loop
+// vectorizer runs before its unroller and needs no hint; given one it cannot honour (at -O1, the
+// sanitizer builds) it warns, and warnings are errors.
+#if defined(__GNUC__) && !defined(__clang__)
 #define BC_SIMD _Pragma("omp simd")
+#else
+#define BC_SIMD
+#endif
 
 // The batch step's AVX2 kernel: GCC and clang on x86-64 (function-level target attributes and
 // __builtin_cpu_supports); elsewhere the baseline kernel alone.
