@@ -235,7 +235,7 @@ BC_BATCH_INLINE void BalloonModel::step_chunk(double* x, double* y, double* vx, 
   const double r = map_.balloon_radius + kBroadPhaseMargin;
   const double W = map_.world_size.x(), H = map_.world_size.y();
 
-  double X[C], Y[C], VX[C], VY[C], K[C];
+  double X[C] = {}, Y[C] = {}, VX[C] = {}, VY[C] = {}, K[C] = {};
   // A partial chunk is padded with copies of its first balloon, computed and dropped.
   for (int i = 0; i < C; ++i) {
     const int j = i < m ? i : 0;
