@@ -361,6 +361,7 @@ bool batch_kernel_supported(BatchKernel kernel) {
       return true;
     case BatchKernel::kAvx2:
 #if BC_HAVE_AVX2_KERNEL
+      __builtin_cpu_init();  // idempotent; needed if this runs before the runtime's own constructors
       return __builtin_cpu_supports("avx2");
 #else
       return false;
