@@ -472,6 +472,13 @@ struct World::Impl {
       base->SetLinearVelocity(to_b2(x.segment<2>(rx::kBaseVx)));
     }
     snap_links();
+    // Box2D holds the balloon in floats: a force beyond their range is infinite at once.
+    const Vec4 b = stage.balloon_state();
+    if (!b.allFinite() || !x.allFinite()) {
+      throw SimulationError("tick " + std::to_string(tick + 1) + ": the " + (b.allFinite() ? "robot" : "balloon") +
+                            "'s state is no longer finite (the scene's wind, friction or turbulence is too strong "
+                            "for its dt)");
+    }
 
     last_contacts = recorder.take();
     contacts += last_contacts;

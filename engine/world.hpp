@@ -5,12 +5,21 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <vector>
 
 #include "engine/scene.hpp"
 #include "planning/model/types.hpp"
 
 namespace bc {
+
+// The simulation left the numbers: the balloon's or the robot's state became NaN or infinite (a
+// scene whose wind, friction or turbulence is too strong for its dt: the explicit step of the
+// quadratic friction diverges). World::step throws it, with a one-line message naming the tick.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 // Contacts that began, per pair type.
 struct ContactCounts {

@@ -78,6 +78,27 @@ TEST(SceneCheck, PrintsOneOkLineOrTheLoadersError) {
   EXPECT_EQ(err2.str().rfind(dir / "bad.yaml:", 0), 0u) << err2.str();
 }
 
+// Regression (found by fuzz_scene): a scene whose wind is too strong for Box2D's floats ran on with
+// a non-finite balloon. The run now stops with one line, exit 1, and keeps none of its outputs.
+TEST(Run, ASceneWhoseDynamicsDivergeFailsWithOneLineAndLeavesNoFile) {
+  test::ScratchDir dir;
+  Scene s = paper_scene();
+  s.name = "storm";
+  s.duration = 5 * s.dt;
+  s.wind.phi = -1.2e44;  // finite, but the force on the balloon overflows a float
+  std::ofstream(dir / "storm.yaml") << scene_to_yaml(s);
+  const auto before = dir.files();
+  RunOptions o = small_run(dir / "storm.yaml");
+  o.render.video = dir / "out.mp4";
+  o.log = dir / "out.jsonl";
+  const Result r = run(o);
+  EXPECT_EQ(r.code, kExitFailure);
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("tick 1: the balloon's state is no longer finite"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(dir.files(), before);
+}
+
 TEST(Run, BadInputExitsTwoWithOneLineAndLeavesNoFile) {
   test::ScratchDir dir;
   const std::string scene = short_scene(dir, 5);

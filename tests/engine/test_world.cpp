@@ -227,6 +227,26 @@ TEST(WorldRobot, AFastBaseDoesNotTunnelThroughAnObstacle) {
   EXPECT_EQ(world.contacts().base_obstacle, 1);
 }
 
+// A wind too strong for the step: the force overflows Box2D's floats on the first tick. The World
+// throws rather than go on with a NaN balloon (found by fuzz_scene; its input is in the corpus).
+TEST(WorldDivergence, ANonFiniteBalloonStopsTheWorldWithOneLineNamingTheTick) {
+  Scene s = paper_scene();
+  s.wind.phi = -1.2e44;
+  World w(s, 1);
+  try {
+    w.step(Eigen::Vector4d::Zero());
+    FAIL() << "stepped on with balloon " << w.balloon().transpose();
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("tick 1: the balloon's state is no longer finite", 0), 0u) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos);
+  }
+  // The paper's own wind steps on for the whole episode.
+  World ok(paper_scene(), 1);
+  while (!ok.done()) ok.step(Eigen::Vector4d::Zero());
+  EXPECT_TRUE(ok.balloon().allFinite());
+}
+
 TEST(WorldRobot, BaseStopsAtAWall) {
   Scene scene = robot_ignores_balloon(calm(paper_scene()));
   scene.robot.base = Vec2(1.0, 3.0);

@@ -2,7 +2,8 @@
 // Checks, beyond "no crash, no leak, no undefined behaviour" (ASan + UBSan):
 // - parse_scene throws nothing but SceneError, whose message is one line naming the source;
 // - an accepted scene writes back (scene_to_yaml) to text that parses to the same scene;
-// - an accepted scene builds a world that steps without a non-finite state.
+// - an accepted scene builds a world that steps without a non-finite state, or throws a one-line
+//   bc::SimulationError (a wind too strong for the step; found by this target).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -34,11 +35,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   BC_FUZZ_CHECK(bc::scene_to_yaml(again) == yaml);
   BC_FUZZ_CHECK(scene.ticks() >= 1);
 
-  // A scene the loader accepts must run. Three ticks keep an execution cheap.
+  // A scene the loader accepts must run, or stop with a SimulationError (one line) when its
+  // dynamics leave the numbers: never go on with a non-finite state. Three ticks keep it cheap.
   bc::World world(scene, 1);
   for (int t = 0; t < 3 && !world.done(); ++t) {
     (void)world.observe();
-    world.step(Eigen::Vector4d(1.0, -1.0, 0.5, -0.5));
+    try {
+      world.step(Eigen::Vector4d(1.0, -1.0, 0.5, -0.5));
+    } catch (const bc::SimulationError& e) {
+      BC_FUZZ_CHECK(std::string(e.what()).find('\n') == std::string::npos);
+      return 0;
+    }
     BC_FUZZ_CHECK(world.balloon().allFinite());
     BC_FUZZ_CHECK(world.robot().allFinite());
   }
