@@ -87,7 +87,6 @@ TEST(Run, ASceneWhoseDynamicsDivergeFailsWithOneLineAndLeavesNoFile) {
   s.duration = 5 * s.dt;
   s.wind.phi = -1.2e44;  // finite, but the force on the balloon overflows a float
   std::ofstream(dir / "storm.yaml") << scene_to_yaml(s);
-  const auto before = dir.files();
   RunOptions o = small_run(dir / "storm.yaml");
   o.render.video = dir / "out.mp4";
   o.log = dir / "out.jsonl";
@@ -96,7 +95,8 @@ TEST(Run, ASceneWhoseDynamicsDivergeFailsWithOneLineAndLeavesNoFile) {
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("tick 1: the balloon's state is no longer finite"), std::string::npos) << r.err;
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(dir.files(), before);
+  // Only the scene is left: no output under its final name or a temporary one.
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"storm.yaml"});
 }
 
 TEST(Run, BadInputExitsTwoWithOneLineAndLeavesNoFile) {
