@@ -13,6 +13,7 @@
 
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
+#include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
 
@@ -27,35 +28,10 @@ static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs 
 extern "C" void on_interrupt(int) { g_interrupt.store(true); }
 
 // Error messages are one line, whatever a library put in them.
-std::string one_line(std::string s) {
-  for (char& c : s) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return s;
-}
-
-std::string join(const std::vector<std::string>& v) {
-  std::string out;
-  for (const std::string& s : v) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
-}
-
-// The outputs of run and replay must not name the same file twice.
-std::optional<std::string> same_file(const std::vector<std::string>& paths) {
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    for (std::size_t j = i + 1; j < paths.size(); ++j) {
-      if (!paths[i].empty() && fs::path(paths[i]).lexically_normal() == fs::path(paths[j]).lexically_normal()) {
-        return paths[i] + ": given as two outputs";
-      }
-    }
-  }
-  return std::nullopt;
 }
 
 void print_video_note(const FrameOutputs& frames, const RenderOptions& o, std::ostream& err) {
@@ -157,17 +133,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     err << "balloon run: " << one_line(e.what()) << "\n";
     return kExitFailure;
   }
-  if (auto p = same_file({o.render.video, o.log})) {
-    err << "balloon run: " << *p << "\n";
-    return kExitBadInput;
-  }
-  if (!o.log.empty()) {
-    if (auto p = output_problem(o.log, o.force)) {
-      err << "balloon run: " << *p << "\n";
-      return kExitBadInput;
-    }
-  }
-  if (auto p = FrameOutputs::check(o.render, scene.ticks(), o.force)) {
+  if (auto p = FrameOutputs::check(o.render, o.log, scene.ticks(), o.force)) {
     err << "balloon run: " << *p << "\n";
     return kExitBadInput;
   }
@@ -254,7 +220,7 @@ int replay_command(const ReplayOptions& o, std::ostream& out, std::ostream& err)
     err << one_line(e.what()) << "\n";
     return kExitBadInput;
   }
-  if (auto p = same_file({o.render.video, o.log})) {
+  if (auto p = same_output({o.render.video, o.log})) {
     err << "balloon replay: " << *p << "\n";
     return kExitBadInput;
   }

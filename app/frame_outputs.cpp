@@ -14,6 +14,15 @@ std::string png_path(const std::string& dir, int tick) {
   return (fs::path(dir) / name).string();
 }
 
+std::optional<std::string> FrameOutputs::check(const RenderOptions& options, const std::string& log, int ticks,
+                                                bool force) {
+  if (auto p = same_output({options.video, log})) return p;
+  if (!log.empty()) {
+    if (auto p = output_problem(log, force)) return p;
+  }
+  return check(options, ticks, force);
+}
+
 std::optional<std::string> FrameOutputs::check(const RenderOptions& o, int ticks, bool force) {
   if (!o.video.empty()) {
     if (auto p = output_problem(o.video, force)) return p;

@@ -36,6 +36,9 @@ class FrameOutputs {
   // Why these outputs cannot be written for an episode of `ticks` ticks (an existing file without
   // `force`, a missing or unwritable directory), or nothing. Call before the episode starts.
   static std::optional<std::string> check(const RenderOptions& options, int ticks, bool force);
+  // The same for the frames and a log (`log` empty: none), as run and play write them: no file
+  // named twice, then the log, then the frames.
+  static std::optional<std::string> check(const RenderOptions& options, const std::string& log, int ticks, bool force);
 
   // Opens the video under its temporary name and creates the PNG directory. Throws
   // std::runtime_error if the video cannot be opened with any codec.

@@ -5,28 +5,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "app/text.hpp"
+
 namespace bc {
 namespace {
-
-// Bytes of the input as they may appear in a one-line message.
-std::string printable(const std::string& s, std::size_t max = 40) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (out.size() >= max) {
-      out += "...";
-      break;
-    }
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(c));
-      out += buf;
-    }
-  }
-  return out;
-}
 
 struct Token {
   std::string text;
@@ -154,15 +136,10 @@ ScriptError::ScriptError(const std::string& file_name, int line_number, int colu
 KeyScript parse_key_script(const std::string& text, const std::string& source) {
   KeyScript script;
   script.source = source;
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  Lines lines(text);
+  std::string line;
+  while (lines.next(line)) {
+    const int line_no = lines.number();
     const std::vector<Token> t = tokens(line);
     if (t.empty()) continue;
     auto fail = [&](int column, const std::string& problem) { fail_at(source, line_no, column, problem); };

@@ -16,6 +16,7 @@
 #include "app/recorder.hpp"
 #include "app/renderer.hpp"
 #include "app/sim/episode.hpp"
+#include "app/text.hpp"
 #include "app/window.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
@@ -26,13 +27,6 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string one_line(std::string s) {
-  for (char& c : s) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return s;
-}
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -461,13 +455,6 @@ class Play {
   bool redraw_ = false;
 };
 
-std::optional<std::string> same_file(const std::string& a, const std::string& b) {
-  if (!a.empty() && !b.empty() && fs::path(a).lexically_normal() == fs::path(b).lexically_normal()) {
-    return a + ": given as two outputs";
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 std::string snapshot_dir(const PlayOptions& o) {
@@ -506,9 +493,7 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
   }
   const std::vector<std::string>& names = planner_names();
   if (std::find(names.begin(), names.end(), o.planner) == names.end()) {
-    std::string list;
-    for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-    err << "balloon play: --planner: unknown planner '" << o.planner << "' (expected one of: " << list << ")\n";
+    err << "balloon play: --planner: unknown planner '" << o.planner << "' (expected one of: " << join(names) << ")\n";
     return kExitBadInput;
   }
   KeyScript script;
@@ -526,17 +511,7 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
       return kExitBadInput;
     }
   }
-  if (auto p = same_file(o.render.video, o.log)) {
-    err << "balloon play: " << *p << "\n";
-    return kExitBadInput;
-  }
-  if (!o.log.empty()) {
-    if (auto p = output_problem(o.log, o.force)) {
-      err << "balloon play: " << *p << "\n";
-      return kExitBadInput;
-    }
-  }
-  if (auto p = FrameOutputs::check(o.render, scene.ticks(), o.force)) {
+  if (auto p = FrameOutputs::check(o.render, o.log, scene.ticks(), o.force)) {
     err << "balloon play: " << *p << "\n";
     return kExitBadInput;
   }

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 
 #ifndef BC_VERSION
@@ -119,26 +120,6 @@ Json summary_object(const EpisodeSummary& s, bool with_type) {
 
 // ---- reading ----------------------------------------------------------------------------------
 
-// Bytes of the input as they may appear in a one-line message.
-std::string printable(const std::string& s, std::size_t max = 60) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (out.size() >= max) {
-      out += "...";
-      break;
-    }
-    const auto c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(c));
-      out += buf;
-    }
-  }
-  return out;
-}
-
 std::string describe(const Json& j) {
   switch (j.type()) {
     case Json::value_t::null: return "null";
@@ -170,7 +151,7 @@ class Line {
     }
     for (const char* k : optional) known.insert(k);
     for (auto it = obj_.begin(); it != obj_.end(); ++it) {
-      if (!known.count(it.key())) fail(printable(it.key()), "unknown key");
+      if (!known.count(it.key())) fail(printable(it.key(), 60), "unknown key");
     }
   }
 
@@ -367,7 +348,7 @@ TickRecord read_tick(const Line& in, const RecordingHeader& h) {
   r.t = in.real("t");
   r.planner = in.text("planner");
   r.mode = in.text("mode");
-  if (r.mode != "auto" && r.mode != "manual") in.fail("mode", "'" + printable(r.mode) + "' (expected auto or manual)");
+  if (r.mode != "auto" && r.mode != "manual") in.fail("mode", "'" + printable(r.mode, 60) + "' (expected auto or manual)");
   r.balloon = in.vector<4>("balloon");
   r.observation = in.vector<4>("observation");
   const Json& est = in.at("estimate");
@@ -543,16 +524,11 @@ void LogWriter::close() {
 Recording parse_log(const std::string& text, const std::string& file) {
   Recording rec;
   bool have_header = false, have_summary = false;
-  int line_no = 0;
-  std::size_t pos = 0;
   int summary_line_no = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  Lines lines(text);
+  std::string line;
+  while (lines.next(line)) {
+    const int line_no = lines.number();
     if (line.empty()) throw LogError(file, line_no, "(line)", "empty line (expected one JSON object per line)");
     if (have_summary) {
       throw LogError(file, line_no, "(line)",
@@ -577,7 +553,7 @@ Recording parse_log(const std::string& text, const std::string& file) {
     const std::string type = in.text("type");
     try {
       if (!have_header) {
-        if (type != "header") in.fail("type", "'" + printable(type) + "' on the first line (expected header)");
+        if (type != "header") in.fail("type", "'" + printable(type, 60) + "' on the first line (expected header)");
         rec.header = read_header(in, file, line_no);
         have_header = true;
       } else if (type == "tick") {
@@ -603,7 +579,7 @@ Recording parse_log(const std::string& text, const std::string& file) {
       } else if (type == "header") {
         in.fail("type", "a second header");
       } else {
-        in.fail("type", "'" + printable(type) + "' (expected header, tick, event or summary)");
+        in.fail("type", "'" + printable(type, 60) + "' (expected header, tick, event or summary)");
       }
     } catch (const LogError&) {
       throw;
@@ -614,7 +590,7 @@ Recording parse_log(const std::string& text, const std::string& file) {
   }
   if (!have_header) throw LogError(file, 0, "(file)", "empty log (expected a header line)");
   if (!have_summary) {
-    throw LogError(file, line_no, "(file)", "no summary line at the end: the log is incomplete");
+    throw LogError(file, lines.number(), "(file)", "no summary line at the end: the log is incomplete");
   }
   return rec;
 }

@@ -50,17 +50,23 @@ std::vector<Vec4> sample_states(const Scene& scene, int n) {
   return z;
 }
 
+// Runs f(z) once an iteration, cycling through 1024 states spread across the scene's world.
+template <class F>
+void time_over_states(benchmark::State& state, const Scene& scene, F f) {
+  const std::vector<Vec4> z = sample_states(scene, 1024);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    auto out = f(z[i]);
+    benchmark::DoNotOptimize(out);
+    i = (i + 1) & 1023;
+  }
+}
+
 // One evaluation of a(z | phi) = a0 + a_f, the function both the world and the model use.
 void BM_WindAccel(benchmark::State& state) {
   const Scene scene = paper_scene();
   const WindField field = make_wind_field(scene);
-  const std::vector<Vec4> z = sample_states(scene, 1024);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    Vec2 a = wind_accel(field, scene.wind.phi, z[i]);
-    benchmark::DoNotOptimize(a);
-    i = (i + 1) & 1023;
-  }
+  time_over_states(state, scene, [&](const Vec4& z) { return wind_accel(field, scene.wind.phi, z); });
 }
 BENCHMARK(BM_WindAccel);
 
@@ -68,13 +74,7 @@ BENCHMARK(BM_WindAccel);
 void BM_WindAccelJacobian(benchmark::State& state) {
   const Scene scene = paper_scene();
   const WindField field = make_wind_field(scene);
-  const std::vector<Vec4> z = sample_states(scene, 1024);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    WindJacobian J = wind_accel_jacobian(field, scene.wind.phi, z[i]);
-    benchmark::DoNotOptimize(J);
-    i = (i + 1) & 1023;
-  }
+  time_over_states(state, scene, [&](const Vec4& z) { return wind_accel_jacobian(field, scene.wind.phi, z); });
 }
 BENCHMARK(BM_WindAccelJacobian);
 
@@ -82,13 +82,7 @@ BENCHMARK(BM_WindAccelJacobian);
 void BM_BalloonStep(benchmark::State& state) {
   const Scene scene = paper_scene();
   const BalloonModel model = paper_model(scene);
-  const std::vector<Vec4> z = sample_states(scene, 1024);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    Vec4 n = model.step(z[i], scene.wind.phi);
-    benchmark::DoNotOptimize(n);
-    i = (i + 1) & 1023;
-  }
+  time_over_states(state, scene, [&](const Vec4& z) { return model.step(z, scene.wind.phi); });
 }
 BENCHMARK(BM_BalloonStep);
 
@@ -356,7 +350,6 @@ EpisodeOptions eval_options(const std::string& planner, std::uint64_t seed) {
   o.measure_time = true;
   return o;
 }
-
 
 // Episode::step of an ekf-pf episode (observe, EKF, particle goal, iLQR, Box2D step, record) on its
 // warm ticks 1..T-1; tick 0 (the cold start) runs untimed. Restart ticks (10, 20, ...: multi-start

@@ -22,6 +22,7 @@
 #include "app/eval/plot.hpp"
 #include "app/eval/stats.hpp"
 #include "app/sim/episode.hpp"
+#include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
 
@@ -49,12 +50,6 @@ std::string exact(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
-  return s;
-}
-
 std::string duration_text(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
   const long s = std::lround(seconds);
@@ -64,12 +59,6 @@ std::string duration_text(double seconds) {
   else
     std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
   return buf;
-}
-
-std::string one_line(std::string s) {
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  std::replace(s.begin(), s.end(), '\r', ' ');
-  return s;
 }
 
 int planner_index(const std::vector<std::string>& planners, const std::string& name) {

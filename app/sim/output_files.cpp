@@ -63,6 +63,17 @@ std::optional<std::string> directory_problem(const std::string& dir) {
   return std::nullopt;
 }
 
+std::optional<std::string> same_output(const std::vector<std::string>& paths) {
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    for (std::size_t j = i + 1; j < paths.size(); ++j) {
+      if (!paths[i].empty() && fs::path(paths[i]).lexically_normal() == fs::path(paths[j]).lexically_normal()) {
+        return paths[i] + ": given as two outputs";
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 void remove_stale_partials(const std::string& final_path) {
   const fs::path p(final_path);
   const std::string prefix = p.stem().string() + kMarker;

@@ -23,6 +23,9 @@ std::optional<std::string> output_problem(const std::string& path, bool force);
 // A missing `dir` whose parent is writable is fine: it is created.
 std::optional<std::string> directory_problem(const std::string& dir);
 
+// "<path>: given as two outputs" if two of the non-empty `paths` name the same file, else nothing.
+std::optional<std::string> same_output(const std::vector<std::string>& paths);
+
 // Removes partial files of `final_path` left by processes that no longer exist.
 void remove_stale_partials(const std::string& final_path);
 

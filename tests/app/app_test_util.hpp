@@ -7,10 +7,27 @@
 #include <string>
 #include <vector>
 
+#include "app/cli.hpp"
 #include "app/sim/tick_record.hpp"
 #include "engine/scene.hpp"
 
 namespace bc::test {
+
+// `balloon ARGS...` through the command's own entry point, its stdout and stderr captured.
+struct CliResult {
+  int code;
+  std::string out, err;
+};
+inline CliResult cli(std::vector<std::string> args) {
+  args.insert(args.begin(), "balloon");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const int code = run_cli(static_cast<int>(args.size()), argv.data());
+  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
+}
 
 // A fresh, empty directory removed at the end of the test.
 class ScratchDir {

@@ -13,30 +13,15 @@
 namespace bc {
 namespace {
 
-struct CliResult {
-  int code;
-  std::string out, err;
-};
-
-CliResult cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "balloon");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run_cli(static_cast<int>(args.size()), argv.data());
-  CliResult r{code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-  return r;
-}
+using test::cli;
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
 TEST(Cli, HelpAndVersionExitZero) {
-  const CliResult v = cli({"--version"});
+  const test::CliResult v = cli({"--version"});
   EXPECT_EQ(v.code, 0);
   EXPECT_EQ(v.out.rfind("balloon ", 0), 0u) << v.out;
-  const CliResult h = cli({"run", "--help"});
+  const test::CliResult h = cli({"run", "--help"});
   EXPECT_EQ(h.code, 0);
   // Defaults are shown.
   EXPECT_NE(h.out.find("--planner NAME=ekf-pf"), std::string::npos) << h.out;
@@ -53,7 +38,7 @@ TEST(Cli, BadOptionsExitTwoWithOneLine) {
         {"run", "--scene", "x.yaml", "--seed", "-1"}, {"run", "--scene", "x.yaml", "--seed", "0x10"},
         {"run", "--scene", "x.yaml", "--png-every", "-3"}, {"run", "--scene", "x.yaml", "--codec", "h265"},
         {"replay"}, {"scene"}, {"scene", "check"}}) {
-    const CliResult r = cli(args);
+    const test::CliResult r = cli(args);
     std::string joined;
     for (const auto& a : args) joined += a + " ";
     EXPECT_EQ(r.code, 2) << joined;
@@ -68,11 +53,11 @@ TEST(Cli, RunsTheSubcommandsWithTheParsedOptions) {
   s.name = "tiny";
   s.duration = 0.3;
   std::ofstream(dir / "tiny.yaml") << scene_to_yaml(s);
-  const CliResult check = cli({"scene", "check", dir / "tiny.yaml"});
+  const test::CliResult check = cli({"scene", "check", dir / "tiny.yaml"});
   EXPECT_EQ(check.code, 0);
   EXPECT_NE(check.out.find("3 ticks"), std::string::npos) << check.out;
 
-  const CliResult run = cli({"run", "--scene", dir / "tiny.yaml", "--planner", "naive", "--seed", "18446744073709551615",
+  const test::CliResult run = cli({"run", "--scene", dir / "tiny.yaml", "--planner", "naive", "--seed", "18446744073709551615",
                              "--png", dir / "png", "--width", "128", "--height", "96", "--quiet"});
   EXPECT_EQ(run.code, 0) << run.err;
   EXPECT_NE(run.out.find("scene=tiny planner=naive seed=18446744073709551615 "), std::string::npos) << run.out;

@@ -25,6 +25,8 @@
 namespace bc {
 namespace {
 
+using test::cli;
+
 namespace fs = std::filesystem;
 
 const std::string kPaper = std::string(BC_SOURCE_DIR) + "/assets/scenes/paper.yaml";
@@ -321,24 +323,8 @@ TEST(Play, TheLogReaderChecksEventLines) {
   }
 }
 
-struct CliResult {
-  int code;
-  std::string out, err;
-};
-
-CliResult cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "balloon");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  testing::internal::CaptureStdout();
-  testing::internal::CaptureStderr();
-  const int code = run_cli(static_cast<int>(args.size()), argv.data());
-  return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
-}
-
 TEST(PlayCli, HelpListsTheKeyMapAndTheOptionsReachTheCommand) {
-  const CliResult h = cli({"play", "--help"});
+  const test::CliResult h = cli({"play", "--help"});
   EXPECT_EQ(h.code, 0);
   EXPECT_NE(h.out.find("--planner NAME=ekf-pf"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("--keys SCRIPT"), std::string::npos) << h.out;
@@ -346,13 +332,13 @@ TEST(PlayCli, HelpListsTheKeyMapAndTheOptionsReachTheCommand) {
   for (const KeyInfo& k : key_map()) EXPECT_NE(h.out.find(std::string("  ") + k.name + " "), std::string::npos) << k.name;
   for (const std::vector<std::string>& args : {std::vector<std::string>{"play"}, {"play", "--scene", kPaper, "--seed", "-1"},
                                                {"play", "--scene", kPaper, "--bogus"}}) {
-    const CliResult r = cli(args);
+    const test::CliResult r = cli(args);
     EXPECT_EQ(r.code, 2) << args.back();
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
   test::ScratchDir dir;
   const std::string keys = write_script(dir, "m\nup x2\nq\n");
-  const CliResult r = cli({"play", "--scene", kPaper, "--seed", "9", "--planner", "oracle", "--keys", keys, "--log",
+  const test::CliResult r = cli({"play", "--scene", kPaper, "--seed", "9", "--planner", "oracle", "--keys", keys, "--log",
                            dir / "c.jsonl", "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("scene=paper planner=oracle seed=9 ", 0), 0u) << r.out;

@@ -15,17 +15,14 @@
 #include "engine/scene.hpp"
 #include "planning/model/balloon_model.hpp"
 #include "planning/model/rng.hpp"
+#include "estimation/still_air.hpp"
 
 namespace bc {
 namespace {
 
 // No wind and no friction: the balloon flies straight, so contact outcomes can be worked by hand.
 BalloonModel ballistic_model(std::vector<Rect> obstacles = {}) {
-  WindField f;
-  f.w_circular = 0.0;
-  f.w_central = 0.0;
-  f.w_obstacles = 0.0;
-  f.friction = 0.0;
+  WindField f = test::still_air();
   BalloonMap m;
   m.world_size = Vec2(6.0, 6.0);
   m.balloon_radius = 0.125;

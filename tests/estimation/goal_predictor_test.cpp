@@ -11,6 +11,7 @@
 
 #include "engine/scene.hpp"
 #include "planning/estimation/goal_predictor.hpp"
+#include "estimation/still_air.hpp"
 
 namespace bc {
 namespace {
@@ -165,11 +166,7 @@ TEST(SigmaPointGoalPredictor, MatchesTheParticleMeanForASmallCovariance) {
 TEST(SigmaPointGoalPredictor, OnALinearModelTheMeanAndCovarianceAreExact) {
   // No field, no friction, no contacts in reach: p(T) = p + T dt v exactly, so the unscented mean
   // and covariance are the closed form mean and A Sigma A^T.
-  WindField f;
-  f.w_circular = 0.0;
-  f.w_central = 0.0;
-  f.w_obstacles = 0.0;
-  f.friction = 0.0;
+  WindField f = test::still_air();
   BalloonMap m;
   m.collide_walls = false;
   const BalloonModel g(f, m, 0.1);

@@ -9,6 +9,7 @@
 #include "engine/scene.hpp"
 #include "planning/model/balloon_model.hpp"
 #include "planning/model/wind_field.hpp"
+#include "estimation/still_air.hpp"
 
 namespace bc {
 namespace {
@@ -107,11 +108,7 @@ TEST(BalloonModelJacobian, SmoothTickMatchesCentralDifferences) {
 
 TEST(BalloonModelJacobian, FreeFlightJacobianIsTheDoubleIntegratorWithoutWind) {
   // With no field at all, z' = [p + dt v, v]: F = [I, dt I; 0, I], dphi = 0 (hand-worked).
-  WindField f;
-  f.w_circular = 0.0;
-  f.w_central = 0.0;
-  f.w_obstacles = 0.0;
-  f.friction = 0.0;
+  WindField f = test::still_air();
   const BalloonModel g(f, BalloonMap(), 0.1);
   const BalloonStepJacobian J = g.jacobian(Vec4(1.0, 2.0, 0.3, -0.4), -1.0);
   Mat4 F = Mat4::Identity();
