@@ -126,6 +126,12 @@ IlqrSolver::IlqrSolver(const RobotParams& robot, const std::vector<Rect>& obstac
   avoid_.reserve(n + 1);
 }
 
+void IlqrSolver::set_max_iterations(int max_iterations) {
+  settings_.max_iterations = max_iterations;
+  // Reserved once for the largest cap asked for: solves allocate nothing.
+  history_.reserve(static_cast<std::size_t>(std::max(max_iterations, 0)) + 1);
+}
+
 void IlqrSolver::set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight,
                                      double arm_margin) {
   avoid_arm_margin_ = arm_margin;

@@ -146,6 +146,9 @@ class IlqrSolver {
 
   const RobotCost& cost() const { return cost_; }
   const IlqrSettings& settings() const { return settings_; }
+  // The cap on outer iterations of the next solves (IlqrSettings::max_iterations): a planner may
+  // allow more on its short final plans, whose iterations are cheap.
+  void set_max_iterations(int max_iterations);
   int max_horizon() const { return max_horizon_; }
   const Vec4& control_limit() const { return limit_; }
 

@@ -151,6 +151,10 @@ double RobotCost::terminal(const Vec8& x, const Vec2& goal) const {
     const Vec8 e = x - settings_.terminal_state_target;
     value += e.dot(settings_.terminal_state_weight * e);
   }
+  if (settings_.w_reach > 0.0) {
+    const double h = arm_extension(robot_, x[rx::kTheta2]).r - settings_.reach_max;
+    if (h > 0.0) value += settings_.w_reach * h * h;
+  }
   return value;
 }
 
@@ -186,6 +190,25 @@ void RobotCost::terminal_derivatives(const Vec8& x, const Vec2& goal, HessianKin
     lx += w_sym_ * (x - settings_.terminal_state_target);
     lxx += w_sym_;
   }
+  if (settings_.w_reach > 0.0) {
+    // Gauss-Newton in theta2 whatever `hessian` asks: the exact term's -(r - r_max) r'' part is
+    // what can make the Hessian indefinite.
+    const ArmExtension a = arm_extension(robot_, x[rx::kTheta2]);
+    const double h = a.r - settings_.reach_max;
+    if (h > 0.0) {
+      lx[rx::kTheta2] += 2.0 * settings_.w_reach * h * a.dr;
+      lxx(rx::kTheta2, rx::kTheta2) += 2.0 * settings_.w_reach * a.dr * a.dr;
+    }
+  }
+}
+
+ArmExtension arm_extension(const RobotParams& robot, double theta2) {
+  const double l1 = robot.links[0], l2 = robot.links[1];
+  ArmExtension a;
+  a.r = std::sqrt(std::max(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * std::cos(theta2), 0.0));
+  // At full fold (r = 0, equal links) the derivative is undefined; 0 is a valid subgradient.
+  a.dr = a.r > 1e-12 ? -l1 * l2 * std::sin(theta2) / a.r : 0.0;
+  return a;
 }
 
 BasePenalty disc_penalty(const Vec2& p, const Vec2& c, double margin, double weight) {

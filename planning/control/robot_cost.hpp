@@ -1,11 +1,13 @@
 #pragma once
 // The robot's planning cost (docs/method.md):
 //   J = sum_{t<N} [ lambda_u ||u_t||^2 + b(p_R(x_t)) ] + w_T ||goal - FK_E(x_N)||^2 + b(p_R(x_N))
-//       + (x_N - x*)^T W (x_N - x*)
+//       + (x_N - x*)^T W (x_N - x*) + w_reach max(0, r(theta2_N) - reach_max)^2
 // where b is a repulsive penalty on the base position p_R: a squared hinge per obstacle,
 // w_obs max(0, margin - dist(p_R, obstacle))^2, plus a squared hinge keeping the base inside the walls.
 // The paper's running loss sum_obs ||p_R - p_obs||^2 would, minimised, pull the base towards the
 // obstacles (its minimum is their mean); the hinge only pushes, and only near an obstacle.
+// r(theta2) = |FK_E - p_R| is the arm's extension: the last term ends the plan with the base near
+// the end effector (the planners' reason: the observation noise grows with the base's distance).
 // A pure, const model: it holds the map and the weights and computes values and derivatives.
 #include <vector>
 
@@ -47,6 +49,10 @@ struct RobotCostSettings {
   // Optional quadratic terminal state cost (x_N - x*)^T W (x_N - x*), zero by default. Put weights on
   // the velocity diagonal for a terminal velocity cost; a full W gives the linear-quadratic problem
   // the tests compare with a Riccati solve. W is used symmetrised.
+  // Optional terminal hinge on the arm's extension r = |FK_E(x_N) - p_R(x_N)|, a function of theta2
+  // alone: w_reach max(0, r - reach_max)^2. Zero by default; the planners set it (GoalReacher).
+  double w_reach = 0.0;              // 1/m^2
+  double reach_max = 0.6;            // m
   Mat8 terminal_state_weight = Mat8::Zero();  // units of 1/(unit of x)^2
   Vec8 terminal_state_target = Vec8::Zero();  // x*
 };
@@ -62,6 +68,13 @@ struct BasePenalty {
 // predicted position at that tick): weight * max(0, margin - |p - c|)^2, with its gradient and
 // Gauss-Newton Hessian 2 weight (p - c)(p - c)^T / |p - c|^2 (positive semi-definite).
 BasePenalty disc_penalty(const Vec2& p, const Vec2& c, double margin, double weight);
+
+// The arm's extension r(theta2) = |FK_E - p_R| = sqrt(l1^2 + l2^2 + 2 l1 l2 cos theta2) and dr/dtheta2.
+struct ArmExtension {
+  double r = 0.0;
+  double dr = 0.0;
+};
+ArmExtension arm_extension(const RobotParams& robot, double theta2);
 
 // The same hinge on the arm: keeps each colliding link segment (link 1 from the base to the elbow;
 // link 2 from the elbow to where its open gripper begins, RobotParams::gripper) at least `margin`

@@ -12,6 +12,12 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %), and with 7 another 25 % less for as many again
   // (gusty seeds 1-500: ekf-pf 88.8 % vs 88.6 %, oracle 96.0 % vs 94.4 %; docs/method.md).
   s.max_iterations = 7;
+  // The observation noise is 20 % of the base's distance to the balloon, and at the catch that
+  // distance is the arm's extension: a fully stretched arm (1 m) sees the balloon it catches with
+  // sigma 0.2 m per axis, one held to 0.6 m with 0.12 m. The last second's estimate is what decides
+  // a catch in gusts (docs/results.md).
+  s.cost.w_reach = 10.0;
+  s.cost.reach_max = 0.6;
   return s;
 }
 
@@ -52,6 +58,8 @@ Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debu
   }
   // The previous plan started one tick ago: drop its first control.
   if (!plan_.empty()) shift_plan(plan_, horizon);
+  solver_->set_max_iterations(horizon <= settings_.end_ticks ? settings_.end_iterations
+                                                               : settings_.ilqr.max_iterations);
   const bool restart = settings_.restart_every > 0 && tick % settings_.restart_every == 0;
   const IlqrResult& r = restart ? solver_->solve_multistart(x, goal, horizon, plan_, settings_.multistart)
                                 : solver_->solve(x, goal, horizon, plan_);

@@ -16,6 +16,11 @@ struct GoalReacherSettings {
   IlqrSettings ilqr = default_ilqr_settings();
   MultiStartSettings multistart;  // detour guesses tried on restart ticks
   int restart_every = 10;         // ticks between multi-start solves (tick 0 is one)
+  // With end_ticks or fewer ticks left, up to end_iterations iterations a solve instead of
+  // ilqr.max_iterations: the last goals move most (the prediction sharpens), and at 20 nodes or
+  // fewer 30 iterations cost what 7 do at 80.
+  int end_ticks = 20;
+  int end_iterations = 30;
   // The base keeps clear of the balloon's predicted path (IlqrSolver::set_moving_obstacle): the
   // balloon it bumps is knocked off the path its goal was predicted on.
   double balloon_weight = 5000.0;    // weight of the squared hinge, 1/m^2; 0 disables
@@ -25,8 +30,9 @@ struct GoalReacherSettings {
   double arm_clearance = 0.05;       // m, beyond balloon radius + half the link's width (0.02 m); < 0 disables
 
   // The solver's defaults with the wall-clock cap off (a cap that binds makes the result depend on
-  // the machine's speed, and the project promises the same bits for the same seed) and 10
-  // iterations a tick instead of 50.
+  // the machine's speed, and the project promises the same bits for the same seed), 7 iterations a
+  // tick instead of 50, and the arm's extension at T held to 0.6 m (RobotCostSettings::w_reach):
+  // the base then ends near the balloon, where the observations are sharp (docs/method.md).
   static IlqrSettings default_ilqr_settings();
 };
 

@@ -134,6 +134,23 @@ TEST(Ilqr, CostNeverIncreasesBetweenAcceptedIterations) {
   EXPECT_LT(r.cost, 1e-3 * r.initial_cost);
 }
 
+TEST(Ilqr, SetMaxIterationsCapsTheNextSolves) {
+  // The problem of CostNeverIncreasesBetweenAcceptedIterations takes 10 or more iterations.
+  IlqrSolver solver(RobotParams{}, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  const Vec2 goal(3.0, 3.0);
+  const Vec8 x0 = robot_start_state(RobotParams{});
+  solver.set_max_iterations(3);
+  const IlqrResult& capped = solver.solve(x0, goal, 80, {});
+  EXPECT_EQ(capped.status, IlqrStatus::kIterationLimit);
+  EXPECT_EQ(capped.iterations, 3);
+  EXPECT_EQ(solver.settings().max_iterations, 3);
+  const double capped_cost = capped.cost;
+  solver.set_max_iterations(50);
+  const IlqrResult& more = solver.solve(x0, goal, 80, {});
+  EXPECT_GT(more.iterations, 3);
+  EXPECT_LT(more.cost, capped_cost);
+}
+
 TEST(Ilqr, ControlsStayWithinLimitsWhereTheUnconstrainedOptimumWouldNot) {
   // A far goal with a short horizon: 1 s to bring the end effector from near (0.4, 0.6) to (3, 2).
   const RobotParams robot;

@@ -152,6 +152,63 @@ TEST(RobotCost, TerminalDerivativesMatchFiniteDifferences) {
   }
 }
 
+TEST(RobotCost, ArmExtensionByHandAndItsDerivativeByFiniteDifferences) {
+  const RobotParams robot;  // links 0.5 and 0.5
+  EXPECT_NEAR(arm_extension(robot, 0.0).r, 1.0, 1e-15);                    // stretched
+  EXPECT_NEAR(arm_extension(robot, M_PI / 2).r, std::sqrt(0.5), 1e-15);    // a right angle
+  EXPECT_NEAR(arm_extension(robot, 2.0 * M_PI / 3).r, 0.5, 1e-15);         // an equilateral triangle
+  EXPECT_NEAR(arm_extension(robot, M_PI).r, 0.0, 1e-7);                    // folded back
+  for (double th : {0.3, 1.0, 1.9, 2.8, -1.2}) {
+    const double h = 1e-6;
+    const double fd = (arm_extension(robot, th + h).r - arm_extension(robot, th - h).r) / (2 * h);
+    EXPECT_NEAR(arm_extension(robot, th).dr, fd, 1e-8) << "theta2 " << th;
+  }
+}
+
+TEST(RobotCost, ReachHingeByHandZeroWithinReachAndGradientByFiniteDifferences) {
+  RobotCostSettings s;
+  s.w_terminal = 0.0;  // the reach term alone (the base in the open: no hinge)
+  s.w_reach = 10.0;
+  s.reach_max = 0.6;
+  const RobotCost c(RobotParams{}, s, {}, Vec2(6.0, 6.0));
+  const Vec2 goal(0.0, 0.0);
+  Vec8 x = Vec8::Zero();
+  x.head<2>() = Vec2(3.0, 3.0);
+  // theta2 = pi/2: r = sqrt(0.5), h = r - 0.6; value w h^2; dr/dtheta2 = -l1 l2 / r; the Gauss-Newton
+  // second derivative 2 w dr^2 = 2 * 10 * 0.0625 / 0.5 = 2.5.
+  x[rx::kTheta2] = M_PI / 2;
+  const double h = std::sqrt(0.5) - 0.6;
+  EXPECT_NEAR(c.terminal(x, goal), 10.0 * h * h, 1e-14);
+  Vec8 lx;
+  Mat8 lxx;
+  c.terminal_derivatives(x, goal, lx, lxx);
+  EXPECT_NEAR(lx[rx::kTheta2], 2.0 * 10.0 * h * (-0.25 / std::sqrt(0.5)), 1e-14);
+  EXPECT_NEAR(lxx(rx::kTheta2, rx::kTheta2), 2.5, 1e-12);
+  EXPECT_NEAR(lx.norm(), std::abs(lx[rx::kTheta2]), 1e-15);  // theta2 is all it depends on
+  // Within reach (r = 0.5 at 2 pi / 3): nothing.
+  x[rx::kTheta2] = 2.0 * M_PI / 3;
+  EXPECT_EQ(c.terminal(x, goal), 0.0);
+  c.terminal_derivatives(x, goal, lx, lxx);
+  EXPECT_EQ(lx.norm(), 0.0);
+  EXPECT_EQ(lxx.norm(), 0.0);
+  // The gradient against central differences, with the goal term on too.
+  RobotCostSettings s2 = s;
+  s2.w_terminal = 100.0;
+  const RobotCost c2(RobotParams{}, s2, {}, Vec2(6.0, 6.0));
+  const Vec2 goal2(3.4, 3.2);
+  for (double th : {0.2, 0.9, 1.6, -0.7}) {
+    x[rx::kTheta2] = th;
+    c2.terminal_derivatives(x, goal2, lx, lxx);
+    for (int i = 0; i < 4; ++i) {
+      Vec8 a = x, b = x;
+      a[i] += 1e-6;
+      b[i] -= 1e-6;
+      const double fd = (c2.terminal(a, goal2) - c2.terminal(b, goal2)) / 2e-6;
+      EXPECT_NEAR(lx[i], fd, 1e-6 * (1.0 + std::abs(fd))) << "theta2 " << th << " coordinate " << i;
+    }
+  }
+}
+
 TEST(RobotCost, GaussNewtonTerminalHessianIsExactAtZeroResidual) {
   // The dropped term is 2 w_T sum_k r_k d2 FK_k: zero when the end effector is on the goal.
   const RobotCost c = make_cost(ObstacleDistance::kRectangle, {});

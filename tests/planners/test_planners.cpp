@@ -5,6 +5,7 @@
 
 #include "app/sim/episode.hpp"
 #include "engine/scene.hpp"
+#include "planning/planners/goal_reacher.hpp"
 #include "planning/planners/planner.hpp"
 
 namespace bc {
@@ -44,6 +45,35 @@ TEST(OraclePlanner, CatchesTheBalloonWithinOneCentimetreOnThePaperScene) {
   EXPECT_LE(max_control_excess, 0.0);
   EXPECT_EQ(s.contacts.base_obstacle, 0);
   EXPECT_EQ(s.contacts.base_wall, 0);
+}
+
+TEST(GoalReacher, AllowsEndIterationsOnlyWhenFewTicksAreLeft) {
+  const Scene scene = paper_scene();
+  PlannerContext context;
+  context.dt = scene.dt;
+  context.ticks = 80;
+  context.robot = scene.robot;
+  context.map = make_balloon_map(scene);
+  GoalReacherSettings settings;
+  settings.ilqr.max_iterations = 1;
+  settings.end_ticks = 10;
+  settings.end_iterations = 25;
+  settings.restart_every = 0;  // plain solves only
+  const Vec8 x = robot_start_state(scene.robot);
+  // Within reach of the arm in 5 ticks, along the nonlinear FK: Gauss-Newton needs several steps.
+  const Vec2 goal = end_effector(scene.robot, x) + Vec2(0.25, 0.3);
+  // 80 ticks left: one iteration. 5 ticks left (a fresh reacher, so a cold start): more, up to 25.
+  GoalReacher early(settings);
+  early.reset(context);
+  PlanDebug d_early;
+  early.act(0, x, goal, d_early);
+  EXPECT_EQ(d_early.solver_iterations, 1);
+  GoalReacher late(settings);
+  late.reset(context);
+  PlanDebug d_late;
+  late.act(75, x, goal, d_late);
+  EXPECT_GT(d_late.solver_iterations, 1);
+  EXPECT_LE(d_late.solver_iterations, 25);
 }
 
 }  // namespace
