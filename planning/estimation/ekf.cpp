@@ -203,6 +203,7 @@ void BalloonEkf::reset(double phi_told) {
   rejected_in_a_row_ = 0;
   reinits_ = 0;
   contact_ticks_ = 0;
+  robot_contact_ticks_ = 0;
 }
 
 void BalloonEkf::initialize(const Vec4& o, const Vec2& p_base) {
@@ -277,6 +278,35 @@ UpdateResult BalloonEkf::step(const Vec4& o, const Vec2& p_base) {
   return update(o, p_base);
 }
 
+UpdateResult BalloonEkf::step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies) {
+  predict();
+  apply_robot_contacts(bodies);
+  return update(o, p_base);
+}
+
+int BalloonEkf::apply_robot_contacts(const RobotBodies& bodies) {
+  if (!initialized_) return 0;
+  const BalloonMap& map = p4_.model.map();
+  // On the state's z block; the augmented filter's phi terms are left as they are (what is added
+  // is positive semi-definite, so P stays a covariance).
+  auto apply = [&](auto& filter) {
+    auto x = filter.x();
+    auto P = filter.P();
+    Vec4 z = x.template head<4>();
+    Mat4 Pz = P.template topLeftCorner<4, 4>();
+    const int touched = bc::apply_robot_contacts(bodies, map.balloon_radius, map.restitution,
+                                                 settings_.robot_contact, z, Pz);
+    x.template head<4>() = z;
+    P.template topLeftCorner<4, 4>() = Pz;
+    filter.set_mean(x);
+    filter.set_covariance_unchecked(P);
+    return touched;
+  };
+  const int touched = settings_.augment_phi ? apply(f5_) : apply(f4_);
+  robot_contact_ticks_ += touched > 0 ? 1 : 0;
+  return touched;
+}
+
 Vec4 BalloonEkf::z() const { return settings_.augment_phi ? Vec4(f5_.x().head<4>()) : f4_.x(); }
 
 Mat4 BalloonEkf::Sigma() const {
@@ -310,6 +340,7 @@ EkfStats BalloonEkf::stats() const {
   s.kalman = settings_.augment_phi ? f5_.counters() : f4_.counters();
   s.reinits = reinits_;
   s.contact_ticks = contact_ticks_;
+  s.robot_contact_ticks = robot_contact_ticks_;
   return s;
 }
 

@@ -19,6 +19,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "planning/estimation/robot_contact.hpp"
 #include "planning/model/balloon_model.hpp"
 #include "planning/model/types.hpp"
 
@@ -212,6 +213,8 @@ struct EkfSettings {
   // position factor was calibrated on model-truth runs of a contact-heavy scene (w_obstacles 0.5).
   double contact_position_inflation = 4.0;
   double contact_velocity_inflation = 1.0;
+  // The robot's own bodies as moving walls (robot_contact.hpp), when step() is given them.
+  RobotContactSettings robot_contact;
 };
 
 // The balloon's process and measurement for the filter core: N = 4 (phi fixed at phi_told) or 5.
@@ -243,6 +246,7 @@ struct EkfStats {
   KalmanCounters kalman;   // of the current filter (4- or 5-dim)
   int reinits = 0;         // re-initialisations after a run of rejections or a non-finite P
   int contact_ticks = 0;   // predictions whose mean touched a wall or obstacle
+  int robot_contact_ticks = 0;  // predictions whose mean touched the robot's base or links
 };
 
 class BalloonEkf {
@@ -256,6 +260,11 @@ class BalloonEkf {
   // One tick: predicts to this tick (unless the filter is not initialised yet), then folds in the
   // observation o(t) taken with the base at p_base.
   UpdateResult step(const Vec4& o, const Vec2& p_base);
+  // The same, with the robot's bodies at this tick applied to the prediction before the update.
+  UpdateResult step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies);
+  // The robot-contact remedy on the current (predicted) estimate; returns how many bodies the mean
+  // touched.
+  int apply_robot_contacts(const RobotBodies& bodies);
   void predict();
   UpdateResult update(const Vec4& o, const Vec2& p_base);
 
@@ -287,6 +296,7 @@ class BalloonEkf {
   int rejected_in_a_row_ = 0;
   int reinits_ = 0;
   int contact_ticks_ = 0;
+  int robot_contact_ticks_ = 0;
   double phi_told_ = -1.0;
 };
 

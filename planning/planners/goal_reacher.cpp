@@ -21,6 +21,14 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   return s;
 }
 
+MultiStartSettings GoalReacherSettings::default_multistart() {
+  MultiStartSettings m;
+  // Restarts every 5 ticks with 5-iteration candidates cost what every 10 with 10 did, and find
+  // the better basin twice as often (docs/method.md).
+  m.candidate_iterations = 5;
+  return m;
+}
+
 GoalReacher::GoalReacher(const GoalReacherSettings& settings) : settings_(settings) {}
 
 void GoalReacher::reset(const PlannerContext& context) {
@@ -58,10 +66,13 @@ Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debu
   }
   // The previous plan started one tick ago: drop its first control.
   if (!plan_.empty()) shift_plan(plan_, horizon);
-  solver_->set_max_iterations(horizon <= settings_.end_ticks ? settings_.end_iterations
-                                                               : settings_.ilqr.max_iterations);
-  const bool restart = settings_.restart_every > 0 && tick % settings_.restart_every == 0;
-  const IlqrResult& r = restart ? solver_->solve_multistart(x, goal, horizon, plan_, settings_.multistart)
+  const bool end = horizon <= settings_.end_ticks;
+  solver_->set_max_iterations(end ? settings_.end_iterations : settings_.ilqr.max_iterations);
+  const int every = end ? settings_.end_restart_every : settings_.restart_every;
+  const bool restart = every > 0 && tick % every == 0;
+  MultiStartSettings multistart = settings_.multistart;
+  if (end) multistart.detours = settings_.end_detours;
+  const IlqrResult& r = restart ? solver_->solve_multistart(x, goal, horizon, plan_, multistart)
                                 : solver_->solve(x, goal, horizon, plan_);
   debug.solver_iterations = r.iterations;
   debug.solver_converged = r.converged;

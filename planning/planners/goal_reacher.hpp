@@ -14,13 +14,20 @@ namespace bc {
 
 struct GoalReacherSettings {
   IlqrSettings ilqr = default_ilqr_settings();
-  MultiStartSettings multistart;  // detour guesses tried on restart ticks
-  int restart_every = 10;         // ticks between multi-start solves (tick 0 is one)
+  // Tried on restart ticks: the given plan, the straight reach guess and 2 detours, 5 iterations
+  // each, then the cheapest solved on (MultiStartSettings).
+  MultiStartSettings multistart = default_multistart();
+  int restart_every = 5;          // ticks between multi-start solves (tick 0 is one)
   // With end_ticks or fewer ticks left, up to end_iterations iterations a solve instead of
-  // ilqr.max_iterations: the last goals move most (the prediction sharpens), and at 20 nodes or
-  // fewer 30 iterations cost what 7 do at 80.
+  // ilqr.max_iterations, and a multi-start solve every end_restart_every ticks: the last goals move
+  // most (the prediction sharpens as the robot closes in), a plan warm-started from the last one
+  // can stay in a local minimum the reach guess escapes, and at 20 nodes or fewer a solve is cheap.
+  // The detours are for obstacles on the way to a far goal; near the end only the straight reach
+  // guess is tried (end_detours), which keeps the multi-start every tick cheap.
   int end_ticks = 20;
   int end_iterations = 30;
+  int end_restart_every = 1;
+  int end_detours = 0;
   // The base keeps clear of the balloon's predicted path (IlqrSolver::set_moving_obstacle): the
   // balloon it bumps is knocked off the path its goal was predicted on.
   double balloon_weight = 5000.0;    // weight of the squared hinge, 1/m^2; 0 disables
@@ -34,6 +41,7 @@ struct GoalReacherSettings {
   // tick instead of 50, and the arm's extension at T held to 0.6 m (RobotCostSettings::w_reach):
   // the base then ends near the balloon, where the observations are sharp (docs/method.md).
   static IlqrSettings default_ilqr_settings();
+  static MultiStartSettings default_multistart();
 };
 
 class GoalReacher {

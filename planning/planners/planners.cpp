@@ -61,13 +61,18 @@ class FilteringPlanner : public Planner {
     s.phi_noise = context.phi_noise;
     ekf_ = BalloonEkf(BalloonModel(context.wind, context.map, context.dt), s);
     ekf_.reset(context.phi_told);
+    has_previous_ = false;
     reacher_.reset(context);
     reset_goal();
   }
   Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
     if (in.faults.indefinite_covariance) make_covariance_indefinite();
     const int repairs_before = ekf_.stats().kalman.repairs;
-    const UpdateResult r = ekf_.step(in.observation, in.robot.head<2>());
+    // The robot's bodies moved from last tick's state to this one's during the step just taken.
+    const RobotBodies bodies = robot_bodies(context_.robot, in.robot, has_previous_ ? previous_ : in.robot, context_.dt);
+    previous_ = in.robot;
+    has_previous_ = true;
+    const UpdateResult r = ekf_.step(in.observation, in.robot.head<2>(), bodies);
     debug.covariance_repairs = ekf_.stats().kalman.repairs - repairs_before;
     debug.nis = r.nis;
     debug.observation_rejected = !r.accepted();
@@ -108,6 +113,8 @@ class FilteringPlanner : public Planner {
   BalloonEkf ekf_;
   GoalReacher reacher_;
   const std::vector<Vec2>* avoid_path_ = nullptr;  // set by choose_goal for this tick, if it predicts one
+  Vec8 previous_ = Vec8::Zero();  // the robot's state at the last tick, for its bodies' velocities
+  bool has_previous_ = false;
 };
 
 class EkfPlanner final : public FilteringPlanner {

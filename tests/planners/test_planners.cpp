@@ -59,6 +59,7 @@ TEST(GoalReacher, AllowsEndIterationsOnlyWhenFewTicksAreLeft) {
   settings.end_ticks = 10;
   settings.end_iterations = 25;
   settings.restart_every = 0;  // plain solves only
+  settings.end_restart_every = 0;
   const Vec8 x = robot_start_state(scene.robot);
   // Within reach of the arm in 5 ticks, along the nonlinear FK: Gauss-Newton needs several steps.
   const Vec2 goal = end_effector(scene.robot, x) + Vec2(0.25, 0.3);
