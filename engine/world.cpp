@@ -46,8 +46,6 @@ constexpr int kPositionIterations = 3;
 constexpr float kBalloonMass = 1.0f;    // kg
 // The base is driven by velocity each tick; heavy, so that a balloon barely dents its motion.
 constexpr float kBaseMass = 1000.0f;    // kg, >= 1000 x the balloon's
-// Links are thin boxes: they only matter for contacts with the balloon.
-constexpr double kLinkWidth = 0.04;     // m
 // Walls are boxes this thick outside the world rectangle (a thick box pushes an intruder back in,
 // an edge could push it out).
 constexpr double kWallThickness = 1.0;  // m

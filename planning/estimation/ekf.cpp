@@ -4,12 +4,10 @@
 #include <array>
 #include <cmath>
 
+#include "planning/estimation/gaussian.hpp"
+
 namespace bc {
 namespace {
-
-// P(X < x) for a standard normal X.
-double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
-double normal_pdf(double x) { return std::exp(-0.5 * x * x) * 0.3989422804014327; }  // 1/sqrt(2 pi)
 
 // Hessians of a_k (k = 0, 1) with respect to the state [z] or [z, phi], by central differences of
 // the analytic Jacobian (a is linear in phi, so its phi column is exact).
@@ -159,13 +157,8 @@ void BalloonProcess<N>::predict(const State& x, const Cov& P, State& x_next, Cov
     }
     const double vn = zs.template tail<2>().dot(n);
     const double var_vn = n.dot(P_smooth.template block<2, 2>(2, 2) * n);
-    double approach2 = vn < 0.0 ? vn * vn : 0.0;
-    if (var_vn > 0.0) {
-      const double sd = std::sqrt(var_vn);
-      approach2 = (vn * vn + var_vn) * normal_cdf(-vn / sd) - vn * sd * normal_pdf(vn / sd);
-    }
-    Q.template block<2, 2>(2, 2) +=
-        q * settings.contact_velocity_inflation * (1.0 + e) * (1.0 + e) * approach2 * nnT;
+    Q.template block<2, 2>(2, 2) += q * settings.contact_velocity_inflation * (1.0 + e) * (1.0 + e) *
+                                    approach_second_moment(vn, var_vn) * nnT;
   }
 }
 

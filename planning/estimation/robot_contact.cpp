@@ -3,26 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "planning/estimation/gaussian.hpp"
+
 namespace bc {
-namespace {
-
-double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
-double normal_pdf(double x) { return std::exp(-0.5 * x * x) * 0.3989422804014327; }  // 1/sqrt(2 pi)
-
-// Where link 2's collision box ends: the gripper's length short of the tip.
-Vec2 gripper_start(const RobotParams& robot, const Vec8& x) {
-  const Vec2 elbow = elbow_position(robot, x);
-  const Vec2 tip = end_effector(robot, x);
-  return elbow + (tip - elbow) * ((robot.links[1] - robot.gripper) / robot.links[1]);
-}
-
-}  // namespace
 
 RobotBodies robot_bodies(const RobotParams& robot, const Vec8& x, const Vec8& x_prev, double dt) {
   const Vec2 base = x.head<2>(), base0 = x_prev.head<2>();
   const Vec2 elbow = elbow_position(robot, x), elbow0 = elbow_position(robot, x_prev);
   const Vec2 grip = gripper_start(robot, x), grip0 = gripper_start(robot, x_prev);
-  const double link_radius = RobotContactSettings{}.link_half_width;
+  const double link_radius = 0.5 * kLinkWidth;
   RobotBodies out;
   out.parts[0] = {base, base, (base - base0) / dt, (base - base0) / dt, robot.base_radius};
   out.parts[1] = {base, elbow, (base - base0) / dt, (elbow - elbow0) / dt, link_radius};
@@ -52,13 +41,9 @@ int apply_robot_contacts(const RobotBodies& bodies, double balloon_radius, doubl
     if (!(var_n > 0.0) || c > 4.0 * std::sqrt(var_n)) continue;
     const double q = normal_cdf(-c / std::sqrt(var_n));
     const double vn = (z.tail<2>() - v_body).dot(n);
-    const double var_vn = std::max(n.dot(P.bottomRightCorner<2, 2>() * n), 0.0);
-    double approach2 = vn < 0.0 ? vn * vn : 0.0;
-    if (var_vn > 0.0) {
-      const double sd = std::sqrt(var_vn);
-      approach2 = (vn * vn + var_vn) * normal_cdf(-vn / sd) - vn * sd * normal_pdf(vn / sd);
-    }
-    P.bottomRightCorner<2, 2>() += settings.velocity_inflation * q * (1.0 + e) * (1.0 + e) * approach2 * nnT;
+    const double var_vn = n.dot(P.bottomRightCorner<2, 2>() * n);
+    P.bottomRightCorner<2, 2>() +=
+        settings.velocity_inflation * q * (1.0 + e) * (1.0 + e) * approach_second_moment(vn, var_vn) * nnT;
     if (c < 0.0) {
       ++touched;
       z.head<2>() -= c * n;

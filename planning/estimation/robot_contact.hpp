@@ -19,15 +19,14 @@ struct MovingCapsule {
   double radius = 0.0;
 };
 
-// The base disc, link 1, and link 2 up to where its open gripper begins (as the engine's fixtures;
-// a link is 0.04 m wide), at x, moving from x_prev over one tick of dt.
+// The base disc, link 1, and link 2 up to where its open gripper begins (gripper_start), the links
+// kLinkWidth wide as the engine's fixtures, at x, moving from x_prev over one tick of dt.
 struct RobotBodies {
   std::array<MovingCapsule, 3> parts;
 };
 RobotBodies robot_bodies(const RobotParams& robot, const Vec8& x, const Vec8& x_prev, double dt);
 
 struct RobotContactSettings {
-  double link_half_width = 0.02;  // m, as the engine's link boxes
   double velocity_inflation = 1.0;  // factor on the added velocity noise along the normal
   double position_inflation = 4.0;  // factor on the added position noise, as for the map's walls
 };

@@ -50,6 +50,12 @@ Vec2 end_effector(const RobotParams& p, const Vec8& x) {
   return elbow_position(p, x) + p.links[1] * Vec2(std::cos(t12), std::sin(t12));
 }
 
+Vec2 gripper_start(const RobotParams& p, const Vec8& x) {
+  const Vec2 elbow = elbow_position(p, x);
+  const Vec2 tip = end_effector(p, x);
+  return elbow + (tip - elbow) * ((p.links[1] - p.gripper) / p.links[1]);
+}
+
 Mat28 end_effector_jacobian(const RobotParams& p, const Vec8& x) {
   const double t1 = x[rx::kTheta1], t12 = x[rx::kTheta1] + x[rx::kTheta2];
   const double l1 = p.links[0], l2 = p.links[1];

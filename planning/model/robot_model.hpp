@@ -22,6 +22,10 @@ struct RobotParams {
   double gripper = 0.2;
 };
 
+// Width of the links' collision boxes (the engine's fixtures), m. The links only matter for
+// contacts with the balloon; the planners keep them clear of it and the filter bounces it off them.
+constexpr double kLinkWidth = 0.04;
+
 // The state at rest at the configured start.
 Vec8 robot_start_state(const RobotParams& p);
 
@@ -39,6 +43,8 @@ Vec8 robot_step(const Vec8& x, const Eigen::Vector4d& u, double dt);
 // Forward kinematics: joint positions and the end effector FK_E(x).
 Vec2 elbow_position(const RobotParams& p, const Vec8& x);
 Vec2 end_effector(const RobotParams& p, const Vec8& x);
+// Where link 2's collision box ends: RobotParams::gripper short of the end effector.
+Vec2 gripper_start(const RobotParams& p, const Vec8& x);
 // d FK_E / d x (2x8); nonzero only in the position columns.
 Mat28 end_effector_jacobian(const RobotParams& p, const Vec8& x);
 // Second derivatives of FK_E with respect to (theta1, theta2): H[k] is the Hessian of component k.

@@ -40,7 +40,7 @@ void GoalReacher::reset(const PlannerContext& context) {
   solver_ = std::make_unique<IlqrSolver>(context.robot, context.map.obstacles, context.map.world_size, ilqr,
                                          std::max(context.ticks, 1));
   balloon_margin_ = context.robot.base_radius + context.map.balloon_radius + settings_.balloon_clearance;
-  arm_margin_ = settings_.arm_clearance < 0.0 ? 0.0 : context.map.balloon_radius + 0.02 + settings_.arm_clearance;
+  arm_margin_ = settings_.arm_clearance < 0.0 ? 0.0 : context.map.balloon_radius + 0.5 * kLinkWidth + settings_.arm_clearance;
   plan_.clear();
   plan_.reserve(static_cast<std::size_t>(std::max(context.ticks, 1)));
   failures_ = 0;
