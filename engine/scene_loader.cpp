@@ -664,7 +664,7 @@ class Loader {
       }
     }
 
-    Pos base_pos;
+    Pos base_pos, links_pos;
     if (const Entry* robot = top.find("robot")) {
       const Entries r =
           entries(robot->value, robot->pos, "robot",
@@ -678,18 +678,25 @@ class Loader {
         s.robot.joints = vec<2>(*e, "[theta1, theta2]", Range::kAny, "rad");
       if (const Entry* e = r.find("base_radius"))
         s.robot.base_radius = number(*e, Range::kPositive, "m");
-      if (const Entry* e = r.find("links"))
+      if (const Entry* e = r.find("links")) {
         s.robot.links = vec<2>(*e, "[l1, l2]", Range::kPositive, "m");
+        links_pos = e->pos;
+      }
       if (const Entry* e = r.find("max_base_accel"))
         s.robot.max_base_accel = number(*e, Range::kPositive, "m/s^2 per axis");
       if (const Entry* e = r.find("max_joint_accel"))
         s.robot.max_joint_accel = number(*e, Range::kPositive, "rad/s^2 per joint");
-      if (const Entry* e = r.find("gripper")) {
-        s.robot.gripper = number(*e, Range::kNonNegative, "m");
-        if (s.robot.gripper > s.robot.links[1])
-          fail(e->pos, "robot.gripper",
+      const Entry* gripper = r.find("gripper");
+      if (gripper) s.robot.gripper = number(*gripper, Range::kNonNegative, "m");
+      // Checked with the default gripper too: a short link 2 alone makes it too long.
+      if (s.robot.gripper > s.robot.links[1]) {
+        if (gripper)
+          fail(gripper->pos, "robot.gripper",
                "the gripper (" + num(s.robot.gripper) + " m) is longer than link 2 (expected at most " +
                    num(s.robot.links[1]) + " m)");
+        fail(links_pos, "robot.links",
+             "link 2 (" + num(s.robot.links[1]) + " m) is shorter than the default gripper (expected at least " +
+                 num(s.robot.gripper) + " m, or a shorter robot.gripper)");
       }
     }
     if (!circle_inside_world(s.robot.base, s.robot.base_radius, s.world_size))

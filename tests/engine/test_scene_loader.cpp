@@ -399,6 +399,18 @@ TEST(SceneLoaderBadInput, RobotBaseMustBeClearOfObstacles) {
                "outside the world");
 }
 
+TEST(SceneLoaderBadInput, GripperMustFitOnLinkTwoGivenOrByDefault) {
+  // Given: at the gripper's value.
+  const std::string with_gripper = paper_with("links: [0.5, 0.5]", "links: [0.5, 0.5]\n  gripper: 0.6");
+  expect_error(with_gripper, 24, 12, "robot.gripper", "longer than link 2 (expected at most 0.5 m)");
+  // By default (0.2 m) on a link 2 of 0.05 m (found by fuzz_scene: such a scene loaded, and its
+  // written form, which spells the gripper out, did not): at link 2's value.
+  expect_error(paper_with("links: [0.5, 0.5]", "links: [0.5, 0.05]"), 23, 10, "robot.links",
+               "shorter than the default gripper (expected at least 0.2 m");
+  // Equal lengths are allowed.
+  EXPECT_NO_THROW(parse_scene(paper_with("links: [0.5, 0.5]", "links: [0.5, 0.2]"), "t"));
+}
+
 TEST(SceneLoaderBadInput, FixedBalloonStartMustBeInsideTheWorldAndClearOfObstacles) {
   // Line 28 `  start: random`: the value at byte 10.
   expect_error(paper_with("start: random", "start: [4.0, 2.0, 0, 0]"), 28, 10, "balloon.start",
