@@ -10,8 +10,10 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   // The plan is solved again every tick from the last one, so a few iterations a tick suffice: with
   // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often (paper seeds
   // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %), and with 7 another 25 % less for as many again
-  // (gusty seeds 1-500: ekf-pf 88.8 % vs 88.6 %, oracle 96.0 % vs 94.4 %; docs/method.md).
-  s.max_iterations = 7;
+  // (gusty seeds 1-500: ekf-pf 88.8 % vs 88.6 %, oracle 96.0 % vs 94.4 %), and with 5 (the last
+  // 20 ticks keep end_iterations) the median tick 22 % less for as many again (gusty seeds
+  // 30001-32000 and 40001-42000: ekf-pf 93.65 % vs 94.0 %, oracle 97.75 % vs 97.85 %; docs/method.md).
+  s.max_iterations = 5;
   // The observation noise is 20 % of the base's distance to the balloon, and at the catch that
   // distance is the arm's extension: a fully stretched arm (1 m) sees the balloon it catches with
   // sigma 0.2 m per axis, one held to 0.6 m with 0.12 m. The last second's estimate is what decides

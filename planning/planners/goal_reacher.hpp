@@ -37,7 +37,7 @@ struct GoalReacherSettings {
   double arm_clearance = 0.05;       // m, beyond balloon radius + half the link's width (0.02 m); < 0 disables
 
   // The solver's defaults with the wall-clock cap off (a cap that binds makes the result depend on
-  // the machine's speed, and the project promises the same bits for the same seed), 7 iterations a
+  // the machine's speed, and the project promises the same bits for the same seed), 5 iterations a
   // tick instead of 50, and the arm's extension at T held to 0.6 m (RobotCostSettings::w_reach):
   // the base then ends near the balloon, where the observations are sharp (docs/method.md).
   static IlqrSettings default_ilqr_settings();
