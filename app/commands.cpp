@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -26,13 +25,6 @@ std::atomic<bool> g_interrupt{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
 extern "C" void on_interrupt(int) { g_interrupt.store(true); }
-
-// Error messages are one line, whatever a library put in them.
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 void print_video_note(const FrameOutputs& frames, const RenderOptions& o, std::ostream& err) {
   if (!o.video.empty()) {

@@ -15,6 +15,13 @@ inline std::string one_line(std::string s) {
   return s;
 }
 
+// One number through a printf format: fmt("%.3f", 0.1234) is "0.123".
+inline std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
 // The items with `sep` between them: "naive, ekf, ekf-pf, oracle".
 inline std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;

@@ -353,9 +353,9 @@ EpisodeOptions eval_options(const std::string& planner, std::uint64_t seed) {
 
 // Episode::step of an ekf-pf episode (observe, EKF, particle goal, iLQR, Box2D step, record) on its
 // warm ticks 1..T-1; tick 0 (the cold start) runs untimed. Restart ticks (5, 10, ... and each of
-// the last 20: multi-start iLQR) are included. Episodes of seeds 1, 2, ... in turn. Records keep the particles, as `run`
-// does. Counters: the median and 90th percentile of the single ticks, timed one by one in thread CPU
-// time, and the median in wall time.
+// the last 20: multi-start iLQR) are included. Episodes of seeds 1, 2, ... in turn. Records keep
+// the particles, as `run` does. Counters: the median and 90th percentile of the single ticks, timed
+// one by one in thread CPU time, and the median in wall time.
 void BM_EkfPfTick(benchmark::State& state) {
   const Scene scene = paper_scene();
   std::uint64_t seed = 1;

@@ -33,14 +33,11 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxTrials = 10'000'000;
 
-std::string fmt(const char* f, double v) {
-  if (!std::isfinite(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+// A number as the printed report shows it: through the format, or "-" when it is not finite (a
+// rate over no episodes, say).
+std::string cell(const char* f, double v) { return std::isfinite(v) ? fmt(f, v) : "-"; }
 
-std::string pct(double v) { return std::isfinite(v) ? fmt("%.1f%%", 100.0 * v) : "-"; }
+std::string pct(double v) { return std::isfinite(v) ? cell("%.1f%%", 100.0 * v) : "-"; }
 
 // Shortest text that reads back to the same double (C++17 to_chars).
 std::string exact(double v) {
@@ -563,7 +560,7 @@ std::string table_text(const EvalResult& r) {
   const int done = r.trials_completed();
   os << "scene " << r.scene;
   if (!r.scene_file.empty()) os << " (" << r.scene_file << ")";
-  os << ": T = " << r.ticks << " ticks of " << fmt("%g", r.dt) << " s, catch radius " << fmt("%g", r.catch_radius)
+  os << ": T = " << r.ticks << " ticks of " << cell("%g", r.dt) << " s, catch radius " << cell("%g", r.catch_radius)
      << " m\n";
   os << r.trials << " trials, trial i on seed " << r.seed << " + i, every planner on the same seeds";
   if (r.shard_count > 1)
@@ -583,19 +580,19 @@ std::string table_text(const EvalResult& r) {
                 "NEES", "tick ms med/p99", "ep/s");
   os << line;
   for (const auto& s : stats) {
-    const std::string eps = fmt("%.3f", s.eps_mean) + " +- " + fmt("%.3f", s.eps_std) + " m";
-    const std::string succ = fmt("%5.1f%%", 100.0 * s.success_rate) + " [" + fmt("%.1f", 100.0 * s.success_ci95.first) +
-                             ", " + fmt("%.1f", 100.0 * s.success_ci95.second) + "]";
-    const std::string reach_t = std::isfinite(s.reach_time_median) ? fmt("%.2f s", s.reach_time_median) : "-";
-    const std::string tick = fmt("%.2f", s.tick_ms_median) + " / " + fmt("%.2f", s.tick_ms_p99);
+    const std::string eps = cell("%.3f", s.eps_mean) + " +- " + cell("%.3f", s.eps_std) + " m";
+    const std::string succ = cell("%5.1f%%", 100.0 * s.success_rate) + " [" + cell("%.1f", 100.0 * s.success_ci95.first) +
+                             ", " + cell("%.1f", 100.0 * s.success_ci95.second) + "]";
+    const std::string reach_t = std::isfinite(s.reach_time_median) ? cell("%.2f s", s.reach_time_median) : "-";
+    const std::string tick = cell("%.2f", s.tick_ms_median) + " / " + cell("%.2f", s.tick_ms_p99);
     std::snprintf(line, sizeof line, "%-*s %5d  %-16s %6s  %-22s %6s %8s %6s %6s  %-15s %7s\n", static_cast<int>(w),
-                  s.planner.c_str(), s.episodes, eps.c_str(), fmt("%.3f", s.eps_median).c_str(), succ.c_str(),
-                  pct(s.reach_rate).c_str(), reach_t.c_str(), fmt("%.2f", s.collisions_mean).c_str(),
-                  fmt("%.2f", s.nees_mean).c_str(), tick.c_str(), fmt("%.1f", s.episodes_per_second).c_str());
+                  s.planner.c_str(), s.episodes, eps.c_str(), cell("%.3f", s.eps_median).c_str(), succ.c_str(),
+                  pct(s.reach_rate).c_str(), reach_t.c_str(), cell("%.2f", s.collisions_mean).c_str(),
+                  cell("%.2f", s.nees_mean).c_str(), tick.c_str(), cell("%.1f", s.episodes_per_second).c_str());
     os << line;
   }
   os << "\n";
-  os << "eps: final distance d(T) of the end effector to the balloon; success: eps <= " << fmt("%g", r.catch_radius)
+  os << "eps: final distance d(T) of the end effector to the balloon; success: eps <= " << cell("%g", r.catch_radius)
      << " m; reach: ever within it (t_reach: median first time)\n"
         "coll.: base-obstacle + base-wall contacts per episode; NEES: the EKF's mean NEES against the truth "
         "(4 for a consistent filter)\n"
@@ -610,8 +607,8 @@ std::string table_text(const EvalResult& r) {
     for (const auto& m : mc) {
       const std::string pair = m.a + " vs " + m.b;
       std::string p;
-      if (m.p_value >= 0.001) p = fmt("%.3f", m.p_value);
-      else if (m.p_value > 0) p = fmt("%.2g", m.p_value);
+      if (m.p_value >= 0.001) p = cell("%.3f", m.p_value);
+      else if (m.p_value > 0) p = cell("%.2g", m.p_value);
       else p = "< 1e-300";
       std::snprintf(line, sizeof line, "  %-*s  only %s succeeded: %4d, only %s: %4d, both: %4d, neither: %4d   p = %s\n",
                     static_cast<int>(wp), pair.c_str(), m.a.c_str(), m.a_only, m.b.c_str(), m.b_only, m.both, m.neither,
@@ -620,10 +617,10 @@ std::string table_text(const EvalResult& r) {
     }
   }
   const double eps_rate = episodes_per_second(r);
-  os << "\n" << r.detail.size() << " episodes in " << fmt("%.1f", r.wall_seconds) << " s";
+  os << "\n" << r.detail.size() << " episodes in " << cell("%.1f", r.wall_seconds) << " s";
   if (r.merged_from.empty()) os << " on " << r.jobs << (r.jobs == 1 ? " thread" : " threads");
   else os << " (sum over the shards)";
-  os << ": " << fmt("%.1f", eps_rate) << " episodes/s (wall-clock timings vary from run to run)\n";
+  os << ": " << cell("%.1f", eps_rate) << " episodes/s (wall-clock timings vary from run to run)\n";
   return os.str();
 }
 

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "app/eval/eval_files.hpp"
 #include "app/eval/stats.hpp"
+#include "app/text.hpp"
 
 namespace bc::eval {
 namespace {
@@ -23,12 +23,6 @@ cv::Scalar planner_colour(const std::string& name, std::size_t i) {
   if (name == "oracle") return {60, 160, 40};   // green
   static const cv::Scalar extra[] = {{160, 60, 160}, {40, 160, 200}, {150, 150, 40}};
   return extra[i % 3];
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 enum class Align { kLeft, kCentre, kRight };
