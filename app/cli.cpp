@@ -11,6 +11,7 @@
 #include "app/keys.hpp"
 #include "app/play.hpp"
 #include "app/recorder.hpp"
+#include "app/sim/planner_overrides.hpp"
 
 #include <unistd.h>
 
@@ -58,6 +59,15 @@ struct RenderFlags {
   }
 };
 
+// --set NAME=VALUE, repeatable, on run, play and eval.
+void add_set_option(CLI::App* app, std::vector<std::string>& items) {
+  app->add_option("--set", items,
+                  "Change a planner setting from its default, e.g. --set solver.iterations=7 (repeatable; "
+                  "`balloon settings` lists them)")
+      ->type_name("NAME=VALUE")
+      ->allow_extra_args(false);  // one item per --set, so a typo cannot swallow what follows
+}
+
 // CLI11 reads unsigned integers with strtoull, which takes "-1" as 2^64 - 1 and "010" as octal.
 bool parse_seed(const std::string& s, std::uint64_t& out) {
   if (s.empty() || s.size() > 20 || s.find_first_not_of("0123456789") != std::string::npos) return false;
@@ -83,6 +93,9 @@ int run_cli(int argc, char** argv) {
   std::string check_file;
   check->add_option("FILE", check_file, "Scene file (YAML, docs/scene-format.md)")->required()->type_name("FILE");
 
+  // balloon settings
+  CLI::App* settings = app.add_subcommand("settings", "List the planner settings --set can change, with their defaults");
+
   // balloon run
   CLI::App* run = app.add_subcommand("run", "Run one episode; print its summary; optionally write a video, PNGs and a log");
   RunOptions ro;
@@ -97,6 +110,8 @@ int run_cli(int argc, char** argv) {
   run->add_flag("--quiet", ro.quiet, "Print only the summary (no notes on the outputs or the render speed)");
   run->add_flag("--json", ro.json, "Print the summary as one JSON object on stdout");
   run->add_flag("--force", ro.force, "Overwrite existing output files");
+  std::vector<std::string> run_set;
+  add_set_option(run, run_set);
   run_flags.add(run, ro.render);
 
   // balloon replay LOG
@@ -127,6 +142,8 @@ int run_cli(int argc, char** argv) {
   play->add_flag("--window", yo.window, "Show the episode in a window at real time, with the keys live");
   play->add_flag("--quiet", yo.quiet, "Print only the summaries");
   play->add_flag("--force", yo.force, "Overwrite existing output files");
+  std::vector<std::string> play_set;
+  add_set_option(play, play_set);
   play_flags.add(play, yo.render);
 
   // balloon eval, and balloon eval merge
@@ -151,6 +168,8 @@ int run_cli(int argc, char** argv) {
   eval->add_option("--csv", eo.csv_path, "Write one row per trial and planner")->type_name("F.csv");
   eval->add_option("--plot", eo.plot_path, "Write a PNG plot of epsilon and success rates")->type_name("F.png");
   eval->add_flag("--force", eo.force, "Overwrite existing output files");
+  std::vector<std::string> eval_set;
+  add_set_option(eval, eval_set);
   CLI::App* merge = eval->add_subcommand("merge", "Combine shard JSON files into one evaluation");
   MergeOptions mo;
   merge->add_option("SHARDS", mo.shard_paths, "JSON files written by eval --shard I/N --json")->required()->type_name("SHARD.json");
@@ -172,11 +191,25 @@ int run_cli(int argc, char** argv) {
   }
 
   if (check->parsed()) return scene_check_command(check_file, std::cout, std::cerr);
+  if (settings->parsed()) {
+    std::cout << settings_table();
+    return kExitOk;
+  }
+  // --set items: one line naming the item and what was expected, before anything runs.
+  const auto parse_set = [](const char* who, const std::vector<std::string>& items, std::vector<SettingOverride>& out) {
+    PlannerSettings unused;
+    if (const auto e = parse_overrides(items, out, unused)) {
+      std::cerr << who << ": " << *e << "\n";
+      return false;
+    }
+    return true;
+  };
   if (run->parsed()) {
     if (!parse_seed(seed_text, ro.seed)) {
       std::cerr << "balloon run: --seed: '" << seed_text << "' is not a whole number in [0, 2^64-1]\n";
       return kExitBadInput;
     }
+    if (!parse_set("balloon run", run_set, ro.settings)) return kExitBadInput;
     run_flags.apply(ro.render);
     return run_command(ro, std::cout, std::cerr);
   }
@@ -185,6 +218,7 @@ int run_cli(int argc, char** argv) {
       std::cerr << "balloon play: --seed: '" << play_seed_text << "' is not a whole number in [0, 2^64-1]\n";
       return kExitBadInput;
     }
+    if (!parse_set("balloon play", play_set, yo.settings)) return kExitBadInput;
     play_flags.apply(yo.render);
     return play_command(yo, std::cout, std::cerr);
   }
@@ -206,6 +240,7 @@ int run_cli(int argc, char** argv) {
       std::cerr << "balloon eval: --shard: " << *e << "\n";
       return kExitBadInput;
     }
+    if (!parse_set("balloon eval", eval_set, eo.settings)) return kExitBadInput;
     eo.progress = isatty(STDERR_FILENO) != 0;
     InterruptGuard guard;
     eo.stop = &interrupt_flag();

@@ -12,6 +12,7 @@
 
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
+#include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
@@ -115,6 +116,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     EpisodeOptions eo;
     eo.planner = o.planner;
     eo.seed = o.seed;
+    eo.planner_settings = planner_settings(o.settings);
     eo.keep_particles = true;  // drawn even when the log leaves them out
     eo.measure_time = o.measure_time;
     episode = std::make_unique<Episode>(scene, eo);
@@ -142,6 +144,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
       h.command = "run";
       h.scene = scene;
       h.planner = o.planner;
+      h.planner_settings_json = overrides_json(o.settings);
       h.seed = o.seed;
       h.phi_told = episode->world().phi_told();
       h.phi_true = episode->world().phi_true();

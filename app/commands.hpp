@@ -7,9 +7,11 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "app/frame_outputs.hpp"
 #include "app/sim/tick_record.hpp"
+#include "planning/planners/planner_settings.hpp"
 
 namespace bc {
 
@@ -41,6 +43,7 @@ struct RunOptions {
   std::string scene;                // scene file
   std::string planner = "ekf-pf";   // a name of planner_names()
   std::uint64_t seed = 1;
+  std::vector<SettingOverride> settings;  // --set: the planner's settings that differ from the defaults
   std::string log;                  // JSON Lines log; empty: none
   bool particles = false;           // write the particles into the log
   bool quiet = false;               // no progress or render-speed lines

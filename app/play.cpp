@@ -16,6 +16,7 @@
 #include "app/recorder.hpp"
 #include "app/renderer.hpp"
 #include "app/sim/episode.hpp"
+#include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
 #include "app/window.hpp"
 #include "engine/scene_loader.hpp"
@@ -98,6 +99,7 @@ class Play {
  public:
   Play(const PlayOptions& o, const Scene& scene, const KeyScript& script, std::ostream& out, std::ostream& err)
       : o_(o),
+        planner_settings_(planner_settings(o.settings)),
         scene_(scene),
         script_(script),
         out_(out),
@@ -178,6 +180,7 @@ class Play {
     EpisodeOptions eo;
     eo.planner = planner_;
     eo.seed = seed_;
+    eo.planner_settings = planner_settings_;
     eo.keep_particles = true;
     eo.measure_time = o_.window;  // a script's log must not depend on the machine's speed
     episode_ = std::make_unique<Episode>(scene_, eo);
@@ -186,6 +189,7 @@ class Play {
     h.command = "play";
     h.scene = scene_;
     h.planner = planner_;
+    h.planner_settings_json = overrides_json(o_.settings);
     h.seed = seed_;
     h.phi_told = episode_->world().phi_told();
     h.phi_true = episode_->world().phi_true();
@@ -424,6 +428,7 @@ class Play {
   }
 
   const PlayOptions& o_;
+  const PlannerSettings planner_settings_;  // from o_.settings, for every episode
   const Scene& scene_;
   const KeyScript& script_;
   std::ostream& out_;
@@ -488,6 +493,12 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
   const std::vector<std::string>& names = planner_names();
   if (std::find(names.begin(), names.end(), o.planner) == names.end()) {
     err << "balloon play: --planner: unknown planner '" << o.planner << "' (expected one of: " << join(names) << ")\n";
+    return kExitBadInput;
+  }
+  try {
+    (void)planner_settings(o.settings);
+  } catch (const std::invalid_argument& e) {
+    err << "balloon play: --set: " << one_line(e.what()) << "\n";
     return kExitBadInput;
   }
   KeyScript script;

@@ -6,9 +6,11 @@
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "app/frame_outputs.hpp"
 #include "app/sim/tick_record.hpp"
+#include "planning/planners/planner_settings.hpp"
 
 namespace bc {
 
@@ -16,6 +18,7 @@ struct PlayOptions {
   std::string scene;               // scene file
   std::string planner = "ekf-pf";  // the planner at tick 0; `p` cycles through planner_names()
   std::uint64_t seed = 1;          // the first episode's seed; each `r` adds 1
+  std::vector<SettingOverride> settings;  // --set: every planner's settings that differ from the defaults
   std::string keys;                // keyboard script; empty: none
   std::string log;                 // JSON Lines log of the last episode; empty: none
   bool particles = false;          // write the particles into the log

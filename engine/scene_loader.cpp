@@ -101,11 +101,12 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return d[a.size() * w + b.size()];
 }
 
-// ` (did you mean 'x'?)` for a near miss, else the list of names.
-std::string suggest(const std::string& got, std::initializer_list<const char*> known) {
+}  // namespace
+
+std::optional<std::string> near_miss(const std::string& got, const std::vector<std::string>& known) {
   std::string best;
   std::size_t best_d = std::numeric_limits<std::size_t>::max();
-  for (const char* k : known) {
+  for (const std::string& k : known) {
     const std::size_t d = edit_distance(got, k);
     if (d < best_d) {
       best_d = d;
@@ -114,7 +115,16 @@ std::string suggest(const std::string& got, std::initializer_list<const char*> k
   }
   // A third of the name, at least one edit: `frction` -> friction, but not `a` -> dt.
   const std::size_t allowed = std::max<std::size_t>(1, std::min(got.size(), best.size()) / 3);
-  if (best_d <= allowed) return "(did you mean '" + best + "'?)";
+  if (best_d <= allowed) return best;
+  return std::nullopt;
+}
+
+namespace {
+
+// ` (did you mean 'x'?)` for a near miss, else the list of names.
+std::string suggest(const std::string& got, std::initializer_list<const char*> known) {
+  if (const auto best = near_miss(got, std::vector<std::string>(known.begin(), known.end())))
+    return "(did you mean '" + *best + "'?)";
   std::string list;
   for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
   return "(expected one of: " + list + ")";

@@ -2,8 +2,10 @@
 // Scene files (assets/scenes/*.yaml) to Scene and back. The format and every check are documented
 // in docs/scene-format.md. No yaml-cpp type escapes this header: yaml-cpp stays private to
 // bc_engine.
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "engine/scene.hpp"
 
@@ -37,5 +39,10 @@ Scene parse_scene(const std::string& text, const std::string& source_name);
 // The fully resolved scene in the same schema (every key written, numbers in their shortest
 // round-trip form), so that parse_scene(scene_to_yaml(s), ...) equals s in every field but source.
 std::string scene_to_yaml(const Scene& scene);
+
+// The name of `known` nearest to `got`, if it is a near miss: within a third of its letters (at
+// least one) in optimal string alignment distance, case-insensitive (a swap of neighbours is one
+// edit). The loader's "did you mean" for unknown keys, and the app's for unknown setting names.
+std::optional<std::string> near_miss(const std::string& got, const std::vector<std::string>& known);
 
 }  // namespace bc

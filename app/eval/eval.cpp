@@ -22,6 +22,7 @@
 #include "app/eval/plot.hpp"
 #include "app/eval/stats.hpp"
 #include "app/sim/episode.hpp"
+#include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
@@ -58,15 +59,28 @@ std::string duration_text(double seconds) {
   return buf;
 }
 
+// The overrides in name order, as text: two shards run with the same --set items in any order match.
+std::string sorted_text(std::vector<SettingOverride> v) {
+  std::sort(v.begin(), v.end(), [](const SettingOverride& a, const SettingOverride& b) { return a.name < b.name; });
+  return overrides_text(v);
+}
+
+// For a message: "'solver.iterations=7'", or "(the defaults)".
+std::string settings_phrase(const std::vector<SettingOverride>& v) {
+  return v.empty() ? "(the defaults)" : "'" + overrides_text(v) + "'";
+}
+
 int planner_index(const std::vector<std::string>& planners, const std::string& name) {
   const auto it = std::find(planners.begin(), planners.end(), name);
   return it == planners.end() ? -1 : static_cast<int>(it - planners.begin());
 }
 
-TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std::string& planner) {
+TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std::string& planner,
+                    const PlannerSettings& settings) {
   EpisodeOptions eo;
   eo.planner = planner;
   eo.seed = seed;
+  eo.planner_settings = settings;
   eo.keep_particles = false;  // nobody draws them here; copying 100s of points per tick is waste
   eo.measure_time = true;
   const auto t0 = std::chrono::steady_clock::now();
@@ -247,6 +261,8 @@ EvalResult run_evaluation(const Scene& scene, const EvalOptions& o, std::ostream
   r.seed = o.seed;
   r.trials = o.trials;
   r.planners = o.planners;
+  r.settings = o.settings;
+  const PlannerSettings settings = planner_settings(o.settings);
   r.shard_index = o.shard_index;
   r.shard_count = o.shard_count;
 
@@ -277,7 +293,7 @@ EvalResult run_evaluation(const Scene& scene, const EvalOptions& o, std::ostream
       if (k >= total) break;
       const int trial = trials[k / P];
       try {
-        results[k] = run_one(scene, trial, o.seed + static_cast<std::uint64_t>(trial), o.planners[k % P]);
+        results[k] = run_one(scene, trial, o.seed + static_cast<std::uint64_t>(trial), o.planners[k % P], settings);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();
@@ -434,6 +450,7 @@ std::string to_json_text(const EvalResult& r) {
   j["interrupted"] = r.interrupted;
   j["shard"] = ojson{{"index", r.shard_index}, {"count", r.shard_count}};
   j["planner_order"] = r.planners;
+  j["settings"] = ojson::parse(overrides_json(r.settings));
   ojson planners = ojson::object();
   for (const auto& s : planner_stats(r)) planners[s.planner] = stats_json(s);
   j["planners"] = planners;
@@ -497,6 +514,19 @@ EvalResult parse_result(const std::string& text, const std::string& source) {
   for (const auto& p : order) {
     if (!p.is_string()) rd.fail("planner_order", "expected a list of names");
     r.planners.push_back(p.get<std::string>());
+  }
+  if (j.contains("settings")) {
+    const auto& settings = j["settings"];
+    if (!settings.is_object()) rd.fail("settings", "expected an object of setting names and numbers");
+    for (const auto& item : settings.items()) {
+      if (!item.value().is_number()) rd.fail("settings." + item.key(), "expected a number");
+      r.settings.push_back({item.key(), item.value().get<double>()});
+    }
+    try {
+      (void)planner_settings(r.settings);
+    } catch (const std::invalid_argument& e) {
+      rd.fail("settings", one_line(e.what()));
+    }
   }
   r.jobs = static_cast<int>(rd.integer(j, "jobs", "", 0, 1 << 20));
   r.wall_seconds = rd.opt_number(j, "wall_seconds", "").value_or(0.0);
@@ -568,6 +598,7 @@ std::string table_text(const EvalResult& r) {
        << " == " << r.shard_index << "): " << done << " trials";
   if (!r.merged_from.empty()) os << "; merged from " << r.merged_from.size() << " shards";
   os << "\n";
+  if (!r.settings.empty()) os << "planner settings: " << overrides_text(r.settings) << " (the rest at their defaults)\n";
   if (r.interrupted) os << "INTERRUPTED: " << done << " trials completed; the numbers below are theirs\n";
   os << "\n";
 
@@ -645,6 +676,9 @@ EvalResult merge_results(const std::vector<EvalResult>& shards, const std::vecto
     if (s.trials != ref.trials)
       throw std::invalid_argument(name(i) + ": trials " + std::to_string(s.trials) + " differs from " + name(0) + "'s " +
                                   std::to_string(ref.trials));
+    if (sorted_text(s.settings) != sorted_text(ref.settings))
+      throw std::invalid_argument(name(i) + ": planner settings " + settings_phrase(s.settings) + " differ from " +
+                                  name(0) + "'s " + settings_phrase(ref.settings));
     if (s.planners != ref.planners)
       throw std::invalid_argument(name(i) + ": planners " + join(s.planners, ",") + " differ from " + name(0) + "'s " +
                                   join(ref.planners, ","));
@@ -796,6 +830,13 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
   }
   if (auto p = outputs_problem({{o.json_path, "json"}, {o.csv_path, "csv"}, {o.plot_path, "plot"}}, o.force)) {
     err << who << ": " << *p << "\n";
+    return kBadInput;
+  }
+
+  try {
+    (void)planner_settings(o.settings);
+  } catch (const std::invalid_argument& e) {
+    err << who << ": --set: " << one_line(e.what()) << "\n";
     return kBadInput;
   }
 

@@ -18,6 +18,7 @@
 
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
+#include "planning/planners/planner_settings.hpp"
 
 namespace bc {
 
@@ -27,6 +28,7 @@ struct EvalOptions {
   std::vector<std::string> planners = {"naive", "ekf", "ekf-pf", "oracle"};  // names of planner_names()
   int trials = 100;                  // N; trial i = 0..N-1 uses seed + i
   std::uint64_t seed = 1;            // S (S + i wraps modulo 2^64)
+  std::vector<SettingOverride> settings;  // --set: the planners' settings that differ from the defaults
   int jobs = 0;                      // worker threads; 0: std::thread::hardware_concurrency()
   int shard_index = 0;               // I of --shard I/N, 0-based: this run does trials i with i % N == I
   int shard_count = 1;               // N of --shard I/N
@@ -126,6 +128,7 @@ struct EvalResult {
   std::uint64_t seed = 0;            // S
   int trials = 0;                    // N of the whole evaluation (all shards)
   std::vector<std::string> planners; // in the order given
+  std::vector<SettingOverride> settings;  // the --set overrides every planner ran with
   int shard_index = 0, shard_count = 1;
   bool interrupted = false;
   std::vector<TrialResult> detail;   // sorted by trial, then by the planners' order

@@ -48,7 +48,7 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
 Episode::~Episode() = default;
 
 void Episode::set_planner(const std::string& name) {
-  planner_ = make_planner(name);
+  planner_ = make_planner(name, options_.planner_settings);
   planner_->reset(make_planner_context(scene_, *world_, *oracle_world_));
   planner_name_ = name;
 }

@@ -13,6 +13,7 @@
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/planner_settings.hpp"
 
 namespace bc {
 
@@ -29,6 +30,7 @@ struct FaultInjection {
 struct EpisodeOptions {
   std::string planner = "ekf-pf";  // a name of planner_names()
   std::uint64_t seed = 1;
+  PlannerSettings planner_settings;  // every planner of the episode is built from these (`--set`)
   bool keep_particles = true;      // copy the predictor's particles into the records (for drawing)
   bool measure_time = true;        // wall-clock tick_ms; off gives 0 so logs are byte-reproducible
   FaultInjection faults;           // test hook; empty in a real run

@@ -12,6 +12,7 @@
 #include "planning/estimation/goal_predictor.hpp"
 #include "planning/planners/goal_reacher.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/planner_settings.hpp"
 
 namespace bc {
 namespace {
@@ -25,6 +26,7 @@ Vec2 faulty_goal(const PlannerInput& in, const Vec2& goal) {
 
 class NaivePlanner final : public Planner {
  public:
+  explicit NaivePlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
   std::string name() const override { return "naive"; }
   void reset(const PlannerContext& context) override {
     context_ = context;
@@ -53,6 +55,7 @@ class NaivePlanner final : public Planner {
 // The filter part of ekf and ekf-pf.
 class FilteringPlanner : public Planner {
  public:
+  explicit FilteringPlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
   void reset(const PlannerContext& context) override {
     context_ = context;
     EkfSettings s;
@@ -119,6 +122,7 @@ class FilteringPlanner : public Planner {
 
 class EkfPlanner final : public FilteringPlanner {
  public:
+  explicit EkfPlanner(const PlannerSettings& s) : FilteringPlanner(s) {}
   std::string name() const override { return "ekf"; }
 
  protected:
@@ -127,12 +131,13 @@ class EkfPlanner final : public FilteringPlanner {
 
 class EkfPfPlanner final : public FilteringPlanner {
  public:
+  explicit EkfPfPlanner(const PlannerSettings& s) : FilteringPlanner(s), particles_(s.particles) {}
   std::string name() const override { return "ekf-pf"; }
 
  protected:
   void reset_goal() override {
     model_ = BalloonModel(context_.wind, context_.map, context_.dt);
-    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{}, context_.seed);
+    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{particles_}, context_.seed);
     path_.reserve(static_cast<std::size_t>(context_.ticks) + 1);
   }
   Vec2 choose_goal(int tick, PlanDebug& debug) override {
@@ -153,6 +158,7 @@ class EkfPfPlanner final : public FilteringPlanner {
   }
 
  private:
+  int particles_;
   std::unique_ptr<ParticleGoalPredictor> predictor_;
   BalloonModel model_;
   std::vector<Vec2> path_;
@@ -160,6 +166,7 @@ class EkfPfPlanner final : public FilteringPlanner {
 
 class OraclePlanner final : public Planner {
  public:
+  explicit OraclePlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
   std::string name() const override { return "oracle"; }
   bool needs_truth() const override { return true; }
   void reset(const PlannerContext& context) override {
@@ -186,11 +193,13 @@ const std::vector<std::string>& planner_names() {
   return names;
 }
 
-std::unique_ptr<Planner> make_planner(const std::string& name) {
-  if (name == "naive") return std::make_unique<NaivePlanner>();
-  if (name == "ekf") return std::make_unique<EkfPlanner>();
-  if (name == "ekf-pf") return std::make_unique<EkfPfPlanner>();
-  if (name == "oracle") return std::make_unique<OraclePlanner>();
+std::unique_ptr<Planner> make_planner(const std::string& name) { return make_planner(name, PlannerSettings{}); }
+
+std::unique_ptr<Planner> make_planner(const std::string& name, const PlannerSettings& settings) {
+  if (name == "naive") return std::make_unique<NaivePlanner>(settings);
+  if (name == "ekf") return std::make_unique<EkfPlanner>(settings);
+  if (name == "ekf-pf") return std::make_unique<EkfPfPlanner>(settings);
+  if (name == "oracle") return std::make_unique<OraclePlanner>(settings);
   std::string known;
   for (const std::string& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown planner '" + name + "' (expected one of: " + known + ")");

@@ -126,6 +126,24 @@ TEST(Evaluation, RunsEveryPlannerOnSeedSPlusIOfEachTrial) {
 }
 
 // One test, so that the unsharded two-job reference is computed once per process.
+TEST(Evaluation, RunsEveryEpisodeWithTheGivenPlannerSettings) {
+  EvalOptions o = small_options();
+  o.trials = 2;
+  const EvalResult plain = run_evaluation(o.scene, o);
+  o.settings = {{"predictor.particles", 25}};
+  const EvalResult few = run_evaluation(o.scene, o);
+  EXPECT_EQ(few.settings.size(), 1u);
+  ASSERT_EQ(few.detail.size(), plain.detail.size());
+  for (std::size_t k = 0; k < few.detail.size(); ++k) {
+    const TrialResult &a = plain.detail[k], &b = few.detail[k];
+    if (a.planner == "naive") {
+      EXPECT_EQ(a.eps, b.eps) << "naive has no predictor, trial " << a.trial;
+    } else {
+      EXPECT_NE(a.eps, b.eps) << "ekf-pf with 25 particles, trial " << a.trial;
+    }
+  }
+}
+
 TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
   const EvalResult ref = run_evaluation(small_options().scene, small_options());
   ASSERT_EQ(ref.detail.size(), 2u * kTrials);
@@ -202,6 +220,7 @@ TEST_F(Formats, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back.seed, r.seed);
   EXPECT_EQ(back.trials, r.trials);
   EXPECT_EQ(back.planners, r.planners);
+  EXPECT_TRUE(back.settings.empty());
   EXPECT_EQ(back.jobs, r.jobs);
   EXPECT_EQ(back.wall_seconds, r.wall_seconds);
   ASSERT_EQ(back.detail.size(), r.detail.size());
@@ -211,6 +230,34 @@ TEST_F(Formats, JsonRoundTripKeepsEveryField) {
     EXPECT_EQ(back.detail[i].episode_ms, r.detail[i].episode_ms);
   }
   EXPECT_EQ(to_json_text(back), to_json_text(r));
+}
+
+TEST_F(Formats, JsonKeepsThePlannerSettingsItRanWith) {
+  EvalResult r = ref();
+  r.settings = {{"solver.iterations", 7}, {"cost.reach_max", 0.55}};
+  const std::string text = to_json_text(r);
+  const nlohmann::json j = nlohmann::json::parse(text);
+  EXPECT_EQ(j["settings"]["solver.iterations"], 7);
+  EXPECT_TRUE(j["settings"]["solver.iterations"].is_number_integer());
+  EXPECT_EQ(j["settings"]["cost.reach_max"].get<double>(), 0.55);
+  const EvalResult back = parse_result(text, "test");
+  ASSERT_EQ(back.settings.size(), 2u);
+  // Read back in name order (a JSON object has none of its own).
+  EXPECT_EQ(back.settings[0].name, "cost.reach_max");
+  EXPECT_EQ(back.settings[0].value, 0.55);
+  EXPECT_EQ(back.settings[1].name, "solver.iterations");
+  EXPECT_EQ(back.settings[1].value, 7);
+  EXPECT_NE(table_text(r).find("planner settings: solver.iterations=7 cost.reach_max=0.55"), std::string::npos)
+      << table_text(r);
+  // A file whose settings the planners would refuse is refused with the field.
+  nlohmann::json bad = j;
+  bad["settings"]["solver.iterations"] = 0;
+  try {
+    parse_result(bad.dump(), "bad.json");
+    FAIL() << "no exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("settings"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(Formats, JsonHasTheDocumentedKeys) {
@@ -349,6 +396,9 @@ TEST(EvalCommand, BadInputIsRefusedBeforeAnyEpisodeRuns) {
   o = small_options();
   o.scene_path = dir.file("missing.yaml");
   expect_refused(o, "missing.yaml");
+  o = small_options();
+  o.settings = {{"solver.iterations", 0}};
+  expect_refused(o, "--set: solver.iterations: 0 is out of range");
   EXPECT_EQ(episodes, 0);
   // The existing file was not touched.
   EXPECT_EQ(read(dir.file("exists.json")), "{}");
@@ -445,6 +495,20 @@ TEST_F(Merge, RejectsADifferentScene) {
   EvalResult s = fake_shard(1, 2);
   s.scene_yaml = "name: gusty\n";
   expect_refused({write("a.json", fake_shard(0, 2)), write("b.json", s)}, "scene differs");
+}
+
+TEST_F(Merge, RejectsDifferentPlannerSettingsAndAcceptsTheSameInAnyOrder) {
+  EvalResult a = fake_shard(0, 2), b = fake_shard(1, 2);
+  a.settings = {{"solver.iterations", 7}, {"predictor.particles", 100}};
+  b.settings = {{"predictor.particles", 100}, {"solver.iterations", 7}};
+  std::ostringstream out, err;
+  ASSERT_EQ(eval_merge_command({write("a.json", a), write("b.json", b)}, dir_.file("same.json"), false, out, err), 0)
+      << err.str();
+  EXPECT_EQ(parse_result(read(dir_.file("same.json")), "same").settings.size(), 2u);
+  b.settings = {{"solver.iterations", 7}};
+  expect_refused({write("a.json", a), write("b.json", b)}, "planner settings 'solver.iterations=7' differ");
+  b.settings.clear();
+  expect_refused({write("a.json", a), write("b.json", b)}, "planner settings (the defaults) differ");
 }
 
 TEST_F(Merge, RejectsDifferentPlannersOrTrialCounts) {

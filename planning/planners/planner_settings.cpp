@@ -1,0 +1,118 @@
+#include "planning/planners/planner_settings.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace bc {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Shorthands for the table below: a field of the settings as a number.
+#define BC_INT_FIELD(expr)                                                     \
+  [](const PlannerSettings& s) { return static_cast<double>(s.expr); },        \
+      [](PlannerSettings& s, double v) { s.expr = static_cast<int>(v); }
+#define BC_REAL_FIELD(expr)                                    \
+  [](const PlannerSettings& s) { return s.expr; },             \
+      [](PlannerSettings& s, double v) { s.expr = v; }
+
+std::vector<PlannerParameter> make_table() {
+  return {
+      {"solver.iterations", "iLQR iterations a tick before the end phase (every planner)", true, 1, 1000,
+       BC_INT_FIELD(reacher.ilqr.max_iterations)},
+      {"solver.line_search_steps", "line-search step sizes tried, 1, 1/2, ... (every planner)", true, 1, 60,
+       BC_INT_FIELD(reacher.ilqr.line_search_steps)},
+      {"solver.restart_every", "ticks between multi-start solves before the end phase; 0: none (every planner)", true,
+       0, 100000, BC_INT_FIELD(reacher.restart_every)},
+      {"solver.candidate_iterations", "iterations of each multi-start candidate (every planner)", true, 1, 1000,
+       BC_INT_FIELD(reacher.multistart.candidate_iterations)},
+      {"solver.detours", "sideways detours among the multi-start candidates, 0-8 (every planner)", true, 0, 8,
+       BC_INT_FIELD(reacher.multistart.detours)},
+      {"solver.detour_offset", "m, sideways distance of a detour at mid-horizon (every planner)", false, 0, 100,
+       BC_REAL_FIELD(reacher.multistart.detour_offset)},
+      {"solver.end_ticks", "ticks left at which the end phase begins; 0: none (every planner)", true, 0, 100000,
+       BC_INT_FIELD(reacher.end_ticks)},
+      {"solver.end_iterations", "iLQR iterations a tick in the end phase (every planner)", true, 1, 1000,
+       BC_INT_FIELD(reacher.end_iterations)},
+      {"solver.end_restart_every", "ticks between multi-start solves in the end phase; 0: none (every planner)", true,
+       0, 100000, BC_INT_FIELD(reacher.end_restart_every)},
+      {"solver.end_detours", "sideways detours of the end phase's multi-starts, 0-8 (every planner)", true, 0, 8,
+       BC_INT_FIELD(reacher.end_detours)},
+      {"cost.lambda_u", "weight of ||u||^2 a tick, 1/(m/s^2)^2 (every planner)", false, 1e-12, 1e12,
+       BC_REAL_FIELD(reacher.ilqr.cost.lambda_u)},
+      {"cost.w_terminal", "weight of the end effector's squared miss at T, 1/m^2 (every planner)", false, 0, 1e12,
+       BC_REAL_FIELD(reacher.ilqr.cost.w_terminal)},
+      {"cost.w_reach", "weight of the arm-extension hinge at T, 1/m^2; 0: off (every planner)", false, 0, 1e12,
+       BC_REAL_FIELD(reacher.ilqr.cost.w_reach)},
+      {"cost.reach_max", "m, the arm's extension at T beyond which the hinge acts (every planner)", false, 0, 100,
+       BC_REAL_FIELD(reacher.ilqr.cost.reach_max)},
+      {"cost.w_obstacle", "weight of the base's obstacle hinge, 1/m^2 (every planner)", false, 0, 1e12,
+       BC_REAL_FIELD(reacher.ilqr.cost.w_obstacle)},
+      {"cost.obstacle_clearance", "m, the base's clearance from an obstacle (every planner)", false, 0, 100,
+       BC_REAL_FIELD(reacher.ilqr.cost.obstacle_clearance)},
+      {"cost.w_wall", "weight of the base's wall hinge, 1/m^2; 0: off (every planner)", false, 0, 1e12,
+       BC_REAL_FIELD(reacher.ilqr.cost.w_wall)},
+      {"cost.wall_clearance", "m, the base's clearance from a wall (every planner)", false, 0, 100,
+       BC_REAL_FIELD(reacher.ilqr.cost.wall_clearance)},
+      {"cost.balloon_weight", "weight of the hinges keeping the robot off the balloon's predicted path, 1/m^2; 0: off (ekf-pf, oracle)",
+       false, 0, 1e12, BC_REAL_FIELD(reacher.balloon_weight)},
+      {"cost.balloon_clearance", "m, the base's clearance from that path (ekf-pf, oracle)", false, 0, 100,
+       BC_REAL_FIELD(reacher.balloon_clearance)},
+      {"cost.arm_clearance", "m, the links' clearance from that path; below 0: off (ekf-pf, oracle)", false, -kInf,
+       100, BC_REAL_FIELD(reacher.arm_clearance)},
+      {"predictor.particles", "particles of the forward particle filter (ekf-pf)", true, 1, 1000000,
+       BC_INT_FIELD(particles)},
+  };
+}
+
+#undef BC_INT_FIELD
+#undef BC_REAL_FIELD
+
+// A bound or a value in a message: whole numbers in full ("100000", not "1e+05").
+std::string number_text(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+const std::vector<PlannerParameter>& planner_parameters() {
+  static const std::vector<PlannerParameter> table = make_table();
+  return table;
+}
+
+const PlannerParameter* find_planner_parameter(const std::string& name) {
+  for (const PlannerParameter& p : planner_parameters()) {
+    if (name == p.name) return &p;
+  }
+  return nullptr;
+}
+
+PlannerSettings planner_settings(const std::vector<SettingOverride>& overrides) {
+  PlannerSettings s;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const SettingOverride& o = overrides[i];
+    const PlannerParameter* p = find_planner_parameter(o.name);
+    if (!p) throw std::invalid_argument("unknown setting '" + o.name + "' (`balloon settings` lists them)");
+    for (std::size_t k = 0; k < i; ++k) {
+      if (overrides[k].name == o.name) throw std::invalid_argument(o.name + ": given twice");
+    }
+    const std::string range = "[" + number_text(p->min) + ", " + number_text(p->max) + "]";
+    if (!std::isfinite(o.value) || o.value < p->min || o.value > p->max) {
+      throw std::invalid_argument(o.name + ": " + number_text(o.value) + " is out of range (expected " +
+                                  (p->integer ? "a whole number" : "a number") + " in " + range + ")");
+    }
+    if (p->integer && o.value != std::floor(o.value)) {
+      throw std::invalid_argument(o.name + ": " + number_text(o.value) + " is not a whole number (expected one in " +
+                                  range + ")");
+    }
+    p->set(s, o.value);
+  }
+  return s;
+}
+
+}  // namespace bc

@@ -1,0 +1,50 @@
+#pragma once
+// The planners' tunable settings, by name, for ablations: `balloon run|eval --set NAME=VALUE`
+// (docs/commands.md) changes one of them without a rebuild. The defaults are the release's; each
+// setting names the field it sets, its unit and its range, and the planners that read it.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "planning/planners/goal_reacher.hpp"
+#include "planning/planners/planner.hpp"
+
+namespace bc {
+
+// Everything `make_planner` builds a planner from. Default-constructed: the release's planners.
+struct PlannerSettings {
+  GoalReacherSettings reacher;  // the iLQR solver and its schedule (every planner)
+  int particles = 300;          // the predictor's particles (ekf-pf)
+};
+
+// One setting: a number, range-checked, read and written through the two functions.
+struct PlannerParameter {
+  const char* name;     // e.g. "solver.iterations"
+  const char* meaning;  // one line, with the unit and the planners that read it
+  bool integer;         // a whole number
+  double min, max;      // the accepted range, both ends included
+  double (*get)(const PlannerSettings&);
+  void (*set)(PlannerSettings&, double);
+};
+
+// Every setting, in the order of docs/commands.md.
+const std::vector<PlannerParameter>& planner_parameters();
+// The setting of that name, or nullptr.
+const PlannerParameter* find_planner_parameter(const std::string& name);
+
+// NAME = VALUE, as given on the command line (VALUE already a number).
+struct SettingOverride {
+  std::string name;
+  double value = 0.0;
+};
+
+// The defaults with the overrides applied in order. Throws std::invalid_argument, naming the
+// setting and what was expected, for an unknown name, a name given twice, a value out of range or
+// a fraction for a whole number.
+PlannerSettings planner_settings(const std::vector<SettingOverride>& overrides);
+
+// The planner of that name built from `settings` (make_planner(name) uses the defaults); throws
+// std::invalid_argument listing the known names if unknown.
+std::unique_ptr<Planner> make_planner(const std::string& name, const PlannerSettings& settings);
+
+}  // namespace bc
