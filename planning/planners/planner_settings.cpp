@@ -64,6 +64,14 @@ std::vector<PlannerParameter> make_table() {
        100, BC_REAL_FIELD(reacher.arm_clearance)},
       {"predictor.particles", "particles of the forward particle filter (ekf-pf)", true, 1, 1000000,
        BC_INT_FIELD(particles)},
+      {"filter.q_pos", "m^2, the filter's position process noise a tick (ekf, ekf-pf)", false, 0, 1e6,
+       BC_REAL_FIELD(filter.q_pos)},
+      {"filter.q_vel", "m^2/s^2, its velocity process noise a tick, besides the scene's turbulence (ekf, ekf-pf)",
+       false, 0, 1e6, BC_REAL_FIELD(filter.q_vel)},
+      {"filter.second_order", "1: the second-order prediction of the mean and covariance; 0: first order (ekf, ekf-pf)",
+       true, 0, 1, BC_INT_FIELD(filter.second_order)},
+      {"filter.augment_phi", "1: the filter also estimates phi; 0: it keeps the told phi (ekf, ekf-pf)", true, 0, 1,
+       BC_INT_FIELD(filter.augment_phi)},
   };
 }
 

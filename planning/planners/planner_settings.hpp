@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "planning/estimation/ekf.hpp"
 #include "planning/planners/goal_reacher.hpp"
 #include "planning/planners/planner.hpp"
 
@@ -15,6 +16,9 @@ namespace bc {
 struct PlannerSettings {
   GoalReacherSettings reacher;  // the iLQR solver and its schedule (every planner)
   int particles = 300;          // the predictor's particles (ekf-pf)
+  // The filter (ekf, ekf-pf). Its turbulence, observation noise and phi noise are the scene's,
+  // set when an episode starts; the rest is taken from here.
+  EkfSettings filter;
 };
 
 // One setting: a number, range-checked, read and written through the two functions.

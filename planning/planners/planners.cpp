@@ -55,10 +55,10 @@ class NaivePlanner final : public Planner {
 // The filter part of ekf and ekf-pf.
 class FilteringPlanner : public Planner {
  public:
-  explicit FilteringPlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
+  explicit FilteringPlanner(const PlannerSettings& s) : filter_settings_(s.filter), reacher_(s.reacher) {}
   void reset(const PlannerContext& context) override {
     context_ = context;
-    EkfSettings s;
+    EkfSettings s = filter_settings_;
     s.turbulence = context.turbulence;
     s.observation_noise = context.observation_noise;
     s.phi_noise = context.phi_noise;
@@ -113,6 +113,7 @@ class FilteringPlanner : public Planner {
   virtual Vec2 choose_goal(int tick, PlanDebug& debug) = 0;
 
   PlannerContext context_;
+  EkfSettings filter_settings_;  // but for the scene's noises, set at reset
   BalloonEkf ekf_;
   GoalReacher reacher_;
   const std::vector<Vec2>* avoid_path_ = nullptr;  // set by choose_goal for this tick, if it predicts one

@@ -26,7 +26,8 @@ const std::map<std::string, double>& documented_defaults() {
       {"cost.w_reach", 10},             {"cost.reach_max", 0.6},           {"cost.w_obstacle", 5000},
       {"cost.obstacle_clearance", 0.05}, {"cost.w_wall", 5000},            {"cost.wall_clearance", 0.05},
       {"cost.balloon_weight", 5000},    {"cost.balloon_clearance", 0.1},   {"cost.arm_clearance", 0.05},
-      {"predictor.particles", 300},
+      {"predictor.particles", 300},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
+      {"filter.second_order", 1},       {"filter.augment_phi", 0},
   };
   return d;
 }
@@ -65,6 +66,10 @@ TEST(PlannerSettings, EachOverrideSetsItsOwnFieldAndNoOther) {
   EXPECT_EQ(s.reacher.ilqr.max_iterations, 9);
   EXPECT_EQ(s.particles, 40);
   EXPECT_EQ(s.reacher.ilqr.cost.w_reach, 2.5);
+  const PlannerSettings f = planner_settings({{"filter.second_order", 0}, {"filter.augment_phi", 1}, {"filter.q_vel", 0.5}});
+  EXPECT_FALSE(f.filter.second_order);
+  EXPECT_TRUE(f.filter.augment_phi);
+  EXPECT_EQ(f.filter.q_vel, 0.5);
 }
 
 TEST(PlannerSettings, RefusesUnknownRepeatedOutOfRangeAndFractionalValuesByName) {
@@ -123,6 +128,13 @@ TEST(PlannerSettings, TheSettingsReachThePlannersOfAnEpisode) {
   const std::vector<TickRecord> a = episode("naive", {}), b = episode("naive", {{"predictor.particles", 40}});
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].control, b[i].control) << "tick " << i;
+  // A filter setting reaches the filter: with phi estimated the estimate's record differs, and
+  // naive, which has no filter, is unchanged by it.
+  const std::vector<TickRecord> told = episode("ekf", {}), learnt = episode("ekf", {{"filter.augment_phi", 1}});
+  ASSERT_EQ(told.size(), learnt.size());
+  EXPECT_NE(told.back().estimate, learnt.back().estimate);
+  const std::vector<TickRecord> c = episode("naive", {{"filter.augment_phi", 1}});
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].control, c[i].control) << "tick " << i;
   // A solver setting changes every planner's commands: a near-zero goal weight leaves the robot
   // with only its effort to minimise, so it stays at rest.
   const std::vector<TickRecord> idle = episode("naive", {{"cost.w_terminal", 0}, {"cost.w_reach", 0}});
