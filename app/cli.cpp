@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "app/eval/compare.hpp"
 #include "app/eval/eval.hpp"
 #include "app/keys.hpp"
 #include "app/play.hpp"
@@ -177,6 +178,10 @@ int run_cli(int argc, char** argv) {
   merge->add_option("--csv", mo.csv_path, "Write the merged CSV")->type_name("F.csv");
   merge->add_option("--plot", mo.plot_path, "Write the merged plot")->type_name("F.png");
   merge->add_flag("--force", mo.force, "Overwrite existing output files");
+  CLI::App* compare = eval->add_subcommand("compare", "Pair two evaluations of the same scene and seeds, trial by trial");
+  std::string compare_a, compare_b;
+  compare->add_option("A", compare_a, "The first evaluation's JSON (eval --json)")->required()->type_name("A.json");
+  compare->add_option("B", compare_b, "The second evaluation's JSON, e.g. with a setting changed")->required()->type_name("B.json");
 
   try {
     app.parse(argc, argv);
@@ -223,6 +228,7 @@ int run_cli(int argc, char** argv) {
     return play_command(yo, std::cout, std::cerr);
   }
   if (merge->parsed()) return eval_merge_command(mo, std::cout, std::cerr);
+  if (compare->parsed()) return eval_compare_command(compare_a, compare_b, std::cout, std::cerr);
   if (eval->parsed()) {
     if (eo.scene_path.empty()) {
       std::cerr << "balloon eval: --scene is required\n";

@@ -1,6 +1,7 @@
 #pragma once
 // Text for the one-line messages of the commands and readers. Header-only: the fuzz targets compile
 // the readers without the rest of the app.
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ inline std::string fmt(const char* f, double v) {
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
+
+// A number as a printed report shows it: through the format, or "-" when it is not finite (a rate
+// over no episodes, say).
+inline std::string cell(const char* f, double v) { return std::isfinite(v) ? fmt(f, v) : "-"; }
 
 // The items with `sep` between them: "naive, ekf, ekf-pf, oracle".
 inline std::string join(const std::vector<std::string>& v, const char* sep = ", ") {

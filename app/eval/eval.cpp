@@ -34,10 +34,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxTrials = 10'000'000;
 
-// A number as the printed report shows it: through the format, or "-" when it is not finite (a
-// rate over no episodes, say).
-std::string cell(const char* f, double v) { return std::isfinite(v) ? fmt(f, v) : "-"; }
-
 std::string pct(double v) { return std::isfinite(v) ? cell("%.1f%%", 100.0 * v) : "-"; }
 
 // Shortest text that reads back to the same double (C++17 to_chars).
