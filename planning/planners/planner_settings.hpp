@@ -1,5 +1,5 @@
 #pragma once
-// The planners' tunable settings, by name, for ablations: `balloon run|eval --set NAME=VALUE`
+// The planners' tunable settings, by name, for ablations: `balloon run|play|eval --set NAME=VALUE`
 // (docs/commands.md) changes one of them without a rebuild. The defaults are the release's; each
 // setting names the field it sets, its unit and its range, and the planners that read it.
 #include <memory>
