@@ -202,8 +202,7 @@ int run_cli(int argc, char** argv) {
   }
   // --set items: one line naming the item and what was expected, before anything runs.
   const auto parse_set = [](const char* who, const std::vector<std::string>& items, std::vector<SettingOverride>& out) {
-    PlannerSettings unused;
-    if (const auto e = parse_overrides(items, out, unused)) {
+    if (const auto e = parse_overrides(items, out)) {
       std::cerr << who << ": " << *e << "\n";
       return false;
     }

@@ -32,7 +32,7 @@ std::optional<double> parse_number(const std::string& text) {
 }  // namespace
 
 std::optional<std::string> parse_overrides(const std::vector<std::string>& items,
-                                           std::vector<SettingOverride>& overrides, PlannerSettings& settings) {
+                                           std::vector<SettingOverride>& overrides) {
   std::vector<SettingOverride> parsed;
   for (const std::string& item : items) {
     const std::string quoted = "--set '" + printable(item, 80) + "': ";
@@ -44,12 +44,11 @@ std::optional<std::string> parse_overrides(const std::vector<std::string>& items
     if (!v) return quoted + "'" + printable(value, 40) + "' is not a number";
     parsed.push_back({name, *v});
     try {
-      settings = planner_settings(parsed);  // checks this item's range and that its name is new
+      (void)planner_settings(parsed);  // checks this item's range and that its name is new
     } catch (const std::invalid_argument& e) {
       return quoted + one_line(e.what());
     }
   }
-  settings = planner_settings(parsed);
   overrides = parsed;
   return std::nullopt;
 }

@@ -10,12 +10,12 @@
 
 namespace bc {
 
-// Parses the items in order and checks them all (names, ranges, no name twice); on success fills
-// `overrides` and `settings` and returns nothing, else one line naming the item and what was
-// expected, e.g. "--set 'solver.iterations=1.5': solver.iterations: 1.5 is not a whole number
-// (expected one in [1, 1000])".
+// Parses the items in order and checks them all (names, ranges, no name twice, as
+// planner_settings does); on success fills `overrides` and returns nothing, else one line naming the
+// item and what was expected, e.g. "--set 'solver.iterations=1.5': solver.iterations: 1.5 is not a
+// whole number (expected one in [1, 1000])".
 std::optional<std::string> parse_overrides(const std::vector<std::string>& items,
-                                           std::vector<SettingOverride>& overrides, PlannerSettings& settings);
+                                           std::vector<SettingOverride>& overrides);
 
 // The value as it is written back (shortest round-trip form): "7", "0.05", "1e-12".
 std::string setting_value_text(double v);
