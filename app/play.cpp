@@ -124,6 +124,8 @@ class Play {
 
   // Runs the whole session; returns the exit code.
   int run() {
+    if (!o_.quiet && !o_.settings.empty())
+      err_ << "planner settings: " << overrides_text(o_.settings) << " (the rest at their defaults)\n";
     start_episode(std::nullopt);
     if (o_.window) window_ = std::make_unique<Window>("balloon play: " + scene_.name);
     std::size_t next = 0;  // the script entry being taken

@@ -135,6 +135,10 @@ TEST(Cli, SetReachesTheEpisodeAndItsLog) {
     return nlohmann::json::parse(j.out)["epsilon"].get<double>();
   };
   EXPECT_NE(epsilon({"--set", "predictor.particles=25"}), epsilon({}));
+  // Without --quiet the run says what it changed.
+  const test::CliResult loud = cli({"run", "--scene", dir / "short.yaml", "--set", "predictor.particles=25"});
+  EXPECT_NE(loud.err.find("planner settings: predictor.particles=25 (the rest at their defaults)\n"), std::string::npos)
+      << loud.err;
   EXPECT_EQ(epsilon({"--set", "predictor.particles=300"}), epsilon({}));
 }
 
