@@ -131,6 +131,34 @@ TEST(Play, PlannerKeySwitchesThePlannerOnTheTickItIsTaken) {
   EXPECT_GT(text.find("{\"type\":\"tick\",\"tick\":7,"), ev);
 }
 
+TEST(Play, SettingsReachEveryPlannerTheKeysSwitchToAndTheLog) {
+  test::ScratchDir dir;
+  PlayOptions o = scripted(dir, "wait 3\np\np\nwait 8\nq\n", "naive");
+  o.settings = {{"predictor.particles", 30}};
+  o.particles = true;  // into the log, to count them
+  o.quiet = false;
+  const Result r = play(o);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(r.err.rfind("planner settings: predictor.particles=30 (the rest at their defaults)\n", 0), 0u) << r.err;
+  const Recording rec = read_log(dir / "play.jsonl");
+  EXPECT_EQ(rec.header.planner_settings_json, R"({"predictor.particles":30})");
+  // The ekf-pf that `p p` switched to from naive predicts with 30 particles.
+  int predicted = 0;
+  for (const TickRecord& t : rec.records) {
+    if (t.planner != "ekf-pf" || t.particles.empty()) continue;
+    ++predicted;
+    EXPECT_EQ(t.particles.size(), 30u) << "tick " << t.tick;
+  }
+  EXPECT_GT(predicted, 0);
+  // Bad settings are refused before anything runs.
+  o.settings = {{"predictor.particles", 0}};
+  o.log = dir / "bad.jsonl";
+  const Result bad = play(o);
+  EXPECT_EQ(bad.code, kExitBadInput);
+  EXPECT_NE(bad.err.find("balloon play: --set: predictor.particles: 0 is out of range"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad.jsonl"));
+}
+
 TEST(Play, ManualKeysMoveTheBaseByTheIntegratedAccelerations) {
   test::ScratchDir dir;
   const Result r = play(scripted(dir, "m\nright x5\nup x3\nwait 4\nleft x2\na x2\nw\nm\nwait 1\nq\n"));
