@@ -190,7 +190,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
       out << summary_text(summary, frames->codec()) << "\n";
     }
     if (!o.quiet) {
-      if (!o.settings.empty()) err << "planner settings: " << overrides_text(o.settings) << " (the rest at their defaults)\n";
+      if (!o.settings.empty()) err << settings_note(o.settings) << "\n";
       if (!o.log.empty()) err << "wrote " << o.log << "\n";
       print_video_note(*frames, o.render, err);
     }

@@ -125,7 +125,7 @@ class Play {
   // Runs the whole session; returns the exit code.
   int run() {
     if (!o_.quiet && !o_.settings.empty())
-      err_ << "planner settings: " << overrides_text(o_.settings) << " (the rest at their defaults)\n";
+      err_ << settings_note(o_.settings) << "\n";
     start_episode(std::nullopt);
     if (o_.window) window_ = std::make_unique<Window>("balloon play: " + scene_.name);
     std::size_t next = 0;  // the script entry being taken
@@ -497,10 +497,8 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
     err << "balloon play: --planner: unknown planner '" << o.planner << "' (expected one of: " << join(names) << ")\n";
     return kExitBadInput;
   }
-  try {
-    (void)planner_settings(o.settings);
-  } catch (const std::invalid_argument& e) {
-    err << "balloon play: --set: " << one_line(e.what()) << "\n";
+  if (const auto p = overrides_problem(o.settings)) {
+    err << "balloon play: --set: " << *p << "\n";
     return kExitBadInput;
   }
   KeyScript script;

@@ -518,11 +518,7 @@ EvalResult parse_result(const std::string& text, const std::string& source) {
       if (!item.value().is_number()) rd.fail("settings." + item.key(), "expected a number");
       r.settings.push_back({item.key(), item.value().get<double>()});
     }
-    try {
-      (void)planner_settings(r.settings);
-    } catch (const std::invalid_argument& e) {
-      rd.fail("settings", one_line(e.what()));
-    }
+    if (const auto p = overrides_problem(r.settings)) rd.fail("settings", *p);
   }
   r.jobs = static_cast<int>(rd.integer(j, "jobs", "", 0, 1 << 20));
   r.wall_seconds = rd.opt_number(j, "wall_seconds", "").value_or(0.0);
@@ -594,7 +590,7 @@ std::string table_text(const EvalResult& r) {
        << " == " << r.shard_index << "): " << done << " trials";
   if (!r.merged_from.empty()) os << "; merged from " << r.merged_from.size() << " shards";
   os << "\n";
-  if (!r.settings.empty()) os << "planner settings: " << overrides_text(r.settings) << " (the rest at their defaults)\n";
+  if (!r.settings.empty()) os << settings_note(r.settings) << "\n";
   if (r.interrupted) os << "INTERRUPTED: " << done << " trials completed; the numbers below are theirs\n";
   os << "\n";
 
@@ -829,10 +825,8 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
     return kBadInput;
   }
 
-  try {
-    (void)planner_settings(o.settings);
-  } catch (const std::invalid_argument& e) {
-    err << who << ": --set: " << one_line(e.what()) << "\n";
+  if (const auto p = overrides_problem(o.settings)) {
+    err << who << ": --set: " << *p << "\n";
     return kBadInput;
   }
 

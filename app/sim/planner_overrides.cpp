@@ -1,10 +1,8 @@
 #include "app/sim/planner_overrides.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <stdexcept>
 
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
@@ -43,27 +41,30 @@ std::optional<std::string> parse_overrides(const std::vector<std::string>& items
     const std::optional<double> v = parse_number(value);
     if (!v) return quoted + "'" + printable(value, 40) + "' is not a number";
     parsed.push_back({name, *v});
-    try {
-      (void)planner_settings(parsed);  // checks this item's range and that its name is new
-    } catch (const std::invalid_argument& e) {
-      return quoted + one_line(e.what());
-    }
+    // This item's range, and that its name is new.
+    if (const auto problem = overrides_problem(parsed)) return quoted + *problem;
   }
   overrides = parsed;
   return std::nullopt;
 }
 
-std::string setting_value_text(double v) {
-  if (v == std::floor(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+std::optional<std::string> overrides_problem(const std::vector<SettingOverride>& overrides) {
+  try {
+    (void)planner_settings(overrides);
+  } catch (const std::invalid_argument& e) {
+    return one_line(e.what());
+  }
+  return std::nullopt;
 }
 
 std::string overrides_text(const std::vector<SettingOverride>& overrides) {
   std::string s;
   for (const SettingOverride& o : overrides) s += (s.empty() ? "" : " ") + o.name + "=" + setting_value_text(o.value);
   return s;
+}
+
+std::string settings_note(const std::vector<SettingOverride>& overrides) {
+  return "planner settings: " + overrides_text(overrides) + " (the rest at their defaults)";
 }
 
 std::string overrides_json(const std::vector<SettingOverride>& overrides) {
@@ -84,9 +85,7 @@ std::string settings_table() {
     name.resize(width, ' ');
     std::string value = setting_value_text(p.get(defaults));
     value.resize(std::max<std::size_t>(value.size(), 8), ' ');
-    const std::string range = "[" + (std::isinf(p.min) ? std::string("-inf") : setting_value_text(p.min)) + ", " +
-                              setting_value_text(p.max) + "]";
-    std::string range_col = range;
+    std::string range_col = "[" + setting_value_text(p.min) + ", " + setting_value_text(p.max) + "]";
     range_col.resize(std::max<std::size_t>(range_col.size(), 14), ' ');
     out += name + "  " + value + "  " + range_col + "  " + p.meaning + "\n";
   }

@@ -17,11 +17,15 @@ namespace bc {
 std::optional<std::string> parse_overrides(const std::vector<std::string>& items,
                                            std::vector<SettingOverride>& overrides);
 
-// The value as it is written back (shortest round-trip form): "7", "0.05", "1e-12".
-std::string setting_value_text(double v);
+// What planner_settings would refuse in `overrides`, as one line; nothing when they are good.
+std::optional<std::string> overrides_problem(const std::vector<SettingOverride>& overrides);
 
 // "solver.iterations=7 predictor.particles=100"; empty for none.
 std::string overrides_text(const std::vector<SettingOverride>& overrides);
+
+// "planner settings: solver.iterations=7 (the rest at their defaults)": the note of run, play and
+// the eval table when settings were given.
+std::string settings_note(const std::vector<SettingOverride>& overrides);
 
 // {"solver.iterations":7,"cost.w_reach":10}: the overrides as a JSON object, in their order (the
 // names are the table's, plain ASCII; the values JSON numbers). "{}" for none.

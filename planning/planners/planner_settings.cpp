@@ -1,8 +1,8 @@
 #include "planning/planners/planner_settings.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 namespace bc {
@@ -78,15 +78,14 @@ std::vector<PlannerParameter> make_table() {
 #undef BC_INT_FIELD
 #undef BC_REAL_FIELD
 
-// A bound or a value in a message: whole numbers in full ("100000", not "1e+05").
-std::string number_text(double v) {
-  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
-
 }  // namespace
+
+std::string setting_value_text(double v) {
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e9) return std::to_string(static_cast<long long>(v));
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
 
 const std::vector<PlannerParameter>& planner_parameters() {
   static const std::vector<PlannerParameter> table = make_table();
@@ -109,13 +108,13 @@ PlannerSettings planner_settings(const std::vector<SettingOverride>& overrides) 
     for (std::size_t k = 0; k < i; ++k) {
       if (overrides[k].name == o.name) throw std::invalid_argument(o.name + ": given twice");
     }
-    const std::string range = "[" + number_text(p->min) + ", " + number_text(p->max) + "]";
+    const std::string range = "[" + setting_value_text(p->min) + ", " + setting_value_text(p->max) + "]";
     if (!std::isfinite(o.value) || o.value < p->min || o.value > p->max) {
-      throw std::invalid_argument(o.name + ": " + number_text(o.value) + " is out of range (expected " +
+      throw std::invalid_argument(o.name + ": " + setting_value_text(o.value) + " is out of range (expected " +
                                   (p->integer ? "a whole number" : "a number") + " in " + range + ")");
     }
     if (p->integer && o.value != std::floor(o.value)) {
-      throw std::invalid_argument(o.name + ": " + number_text(o.value) + " is not a whole number (expected one in " +
+      throw std::invalid_argument(o.name + ": " + setting_value_text(o.value) + " is not a whole number (expected one in " +
                                   range + ")");
     }
     p->set(s, o.value);
