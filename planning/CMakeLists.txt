@@ -1,16 +1,48 @@
-# planning/ knows Eigen only: no Box2D, no OpenCV, no file I/O, so it can be lifted into another robot.
+# planning/ knows Eigen only: no Box2D, no OpenCV, no file I/O, so it can be lifted into another robot
+# (docs/library.md). This file serves three builds:
+#   - balloon-catch's own, as a subdirectory of the top level (bc_flags and BC_ROOT come from there);
+#   - another project's, copied in and added with add_subdirectory(planning);
+#   - on its own, `cmake -S planning`, to build and install the libraries and their CMake package.
 # Each folder is one library; its sources are globbed so that adding a file needs no edit here.
+cmake_minimum_required(VERSION 3.22)
+# Its own project in all three, so that the package's version is set here (balloon-catch's version).
+project(bc_planning VERSION 0.1.0 LANGUAGES CXX)
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+endif()
+
+# The flags the libraries are compiled with, kept out of what they export: inside balloon-catch its
+# warnings and sanitizers (bc_flags); elsewhere only what the results depend on. Without fused
+# multiply-adds chosen by the compiler, the same inputs give the same bits in every build.
+if(TARGET bc_flags)
+  set(bc_planning_flags bc_flags)
+else()
+  add_library(bc_planning_flags INTERFACE)
+  target_compile_options(bc_planning_flags INTERFACE -ffp-contract=off)
+  set(bc_planning_flags bc_planning_flags)
+endif()
+# Headers are included by their path from the folder that holds planning/: "planning/model/types.hpp".
+get_filename_component(bc_planning_include_root ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+
+set(bc_planning_targets)
+# bc_planning_library(name folder [dependencies...]): the library of one folder, also as bc::<folder>.
 function(bc_planning_library name folder)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(srcs)
     add_library(${name} STATIC ${srcs})
-    target_include_directories(${name} PUBLIC ${BC_ROOT})
-    target_link_libraries(${name} PUBLIC Eigen3::Eigen ${ARGN} PRIVATE bc_flags)
-  else()  # a folder with headers only, so far
+    set(scope PUBLIC)
+    target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:${bc_planning_flags}>)
+  else()  # a folder with headers only
     add_library(${name} INTERFACE)
-    target_include_directories(${name} INTERFACE ${BC_ROOT})
-    target_link_libraries(${name} INTERFACE Eigen3::Eigen ${ARGN})
+    set(scope INTERFACE)
   endif()
+  target_compile_features(${name} ${scope} cxx_std_17)
+  target_include_directories(${name} ${scope}
+    $<BUILD_INTERFACE:${bc_planning_include_root}> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(${name} ${scope} Eigen3::Eigen ${ARGN})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
+  add_library(bc::${folder} ALIAS ${name})
+  set(bc_planning_targets ${bc_planning_targets} ${name} PARENT_SCOPE)
 endfunction()
 
 # model: the wind field, the balloon's map-aware model, the robot's kinematics, seeded random streams.
@@ -24,3 +56,21 @@ bc_planning_library(bc_estimation estimation bc_model)
 bc_planning_library(bc_control control bc_model)
 # planners: the planners behind one interface, and their registry by name.
 bc_planning_library(bc_planners planners bc_estimation bc_control)
+
+# `cmake --install`: the four libraries, their headers and the package bc_planning, so that another
+# project finds them with find_package(bc_planning) and links bc::planners (docs/library.md).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(bc_planning_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/bc_planning)
+install(TARGETS ${bc_planning_targets} EXPORT bc_planning_targets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/planning
+  FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT bc_planning_targets NAMESPACE bc:: FILE bc_planning-targets.cmake
+  DESTINATION ${bc_planning_cmake_dir})
+configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/bc_planning-config.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/bc_planning-config.cmake INSTALL_DESTINATION ${bc_planning_cmake_dir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/bc_planning-config-version.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bc_planning-config.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/bc_planning-config-version.cmake DESTINATION ${bc_planning_cmake_dir})

@@ -34,3 +34,13 @@ if(BC_BUILD_APP)
     bc_test_area(eval bc_eval)
   endif()
 endif()
+
+# The planning libraries as another project sees them: installed, found with find_package and used by
+# examples/own-robot, which must catch the balloon (tests/package/consumer.cmake, docs/library.md).
+# Not under the sanitizers: the installed libraries do not carry their link flags.
+if(NOT BC_SANITIZE)
+  add_test(NAME Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches
+    COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${BC_ROOT}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)
+  set_tests_properties(Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches PROPERTIES TIMEOUT 300)
+endif()

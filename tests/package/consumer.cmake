@@ -1,0 +1,46 @@
+# Another project's view of the planning libraries (docs/library.md), run by CTest with cmake -P:
+#   1. install this build's planning libraries and their package into a fresh prefix;
+#   2. configure examples/own-robot against it (find_package(bc_planning)), warnings as errors, and
+#      build it, which compiles the installed headers with someone else's flags;
+#   3. run it: ekf-pf must catch the balloon, and an unknown planner must fail with exit 2;
+#   4. configure it from source instead (add_subdirectory of planning/), to check that route's CMake.
+# Inputs: -DBUILD_DIR (this build), -DSOURCE_DIR (the repository), -DWORK_DIR (scratch, emptied).
+foreach(v BUILD_DIR SOURCE_DIR WORK_DIR)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "consumer.cmake: -D${v}=... is required")
+  endif()
+endforeach()
+file(REMOVE_RECURSE ${WORK_DIR})
+
+function(run what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+endfunction()
+
+set(example ${SOURCE_DIR}/examples/own-robot)
+run("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
+if(NOT EXISTS ${WORK_DIR}/prefix/lib/cmake/bc_planning/bc_planning-config.cmake
+   OR NOT EXISTS ${WORK_DIR}/prefix/include/planning/planners/planner.hpp)
+  message(FATAL_ERROR "install: the package or the headers are missing under ${WORK_DIR}/prefix")
+endif()
+run("configure (installed)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/installed
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+  "-DCMAKE_CXX_FLAGS=-Wall -Wextra -Wpedantic -Wshadow -Werror")
+run("build (installed)" ${CMAKE_COMMAND} --build ${WORK_DIR}/installed)
+
+set(exe ${WORK_DIR}/installed/own_robot)
+run("own_robot ekf-pf 1" ${exe} ekf-pf 1)
+if(NOT out MATCHES "^ekf-pf: final distance 0\\.[0-2][0-9][0-9] m, caught\n$")
+  message(FATAL_ERROR "own_robot ekf-pf 1: expected a catch within 0.3 m, printed: ${out}")
+endif()
+execute_process(COMMAND ${exe} magic RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown planner 'magic'")
+  message(FATAL_ERROR "own_robot magic: expected exit 2 and the unknown planner named, got ${rc}: ${err}")
+endif()
+
+run("configure (from source)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/source
+  -DCMAKE_BUILD_TYPE=Release -DBC_PLANNING_SOURCE=${SOURCE_DIR}/planning)
+message(STATUS "the installed package built own_robot, which printed: ${out}")
