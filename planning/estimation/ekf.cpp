@@ -40,12 +40,18 @@ std::array<Eigen::Matrix<double, N, N>, 2> accel_hessians(const WindField& f, co
 
 template <int N>
 typename BalloonProcess<N>::Cov BalloonProcess<N>::process_noise() const {
-  const double qv = settings.q_vel + settings.turbulence * settings.turbulence * model.dt();
+  const double dt = model.dt();
+  const double k = settings.turbulence * settings.turbulence * dt;  // the kick's variance per axis
   Cov Q = Cov::Zero();
-  Q(0, 0) = settings.q_pos;
-  Q(1, 1) = settings.q_pos;
-  Q(2, 2) = qv;
-  Q(3, 3) = qv;
+  for (int axis = 0; axis < 2; ++axis) {
+    const int p = axis, v = 2 + axis;
+    Q(p, p) = settings.q_pos;
+    Q(v, v) = settings.q_vel + k;
+    if (settings.kick_full_covariance) {
+      Q(p, p) += k * dt * dt;
+      Q(p, v) = Q(v, p) = k * dt;
+    }
+  }
   if constexpr (N == 5) Q(4, 4) = settings.q_phi;
   return Q;
 }

@@ -185,10 +185,15 @@ enum class ContactCovariance {
 
 struct EkfSettings {
   bool augment_phi = false;           // learn phi online: state [x, y, vx, vy, phi]
-  // Process noise per tick: Q = diag(q_pos, q_pos, q_vel + turbulence^2 dt, q_vel + turbulence^2 dt).
+  // Process noise per tick: Q = diag(q_pos, q_pos, q_vel, q_vel) + the turbulence's kick. The
+  // engine adds the kick w ~ N(0, k I2), k = turbulence^2 dt, to the velocity before the step, so
+  // the step carries w dt into the position as well: per axis k [dt^2, dt; dt, 1] (position, velocity).
   double q_pos = 1e-3;                // m^2
   double q_vel = 1e-2;                // m^2/s^2
   double turbulence = 0.0;            // sigma_w of the scene, m/s per sqrt(s)
+  // false: the kick's variance k on the velocities only, Q = diag(q_pos, q_pos, q_vel + k, q_vel + k)
+  // (the earlier releases' form, for ablations).
+  bool kick_full_covariance = true;
   double q_phi = 1e-8;                // phi's random walk per tick (augmented only); phi is constant
                                       // in an episode, this only keeps its variance from vanishing
   double phi_noise = 0.2;             // the told phi's relative std: phi's prior var (phi_noise phi_told)^2

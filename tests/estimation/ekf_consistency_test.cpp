@@ -5,6 +5,7 @@
 // The measured values are printed ("[ nees ]" lines) and quoted in docs/estimation.md.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "engine/world.hpp"
@@ -154,6 +155,45 @@ NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
   for (double v : out.per_tick) in += (v >= b.lo && v <= b.hi) ? 1 : 0;
   out.ticks_in_band = static_cast<double>(in) / static_cast<double>(out.per_tick.size());
   return out;
+}
+
+TEST(EkfConsistency, TheProcessNoiseIsTheKicksCovarianceWithItsStepIntoThePosition) {
+  // sigma_w = 0.8 m/s per sqrt(s), dt = 0.1 s: the kick's variance k = 0.064 m^2/s^2 per axis, and
+  // the step moves the position by the kick times dt: var 0.064 * 0.01, cov with the velocity 0.0064.
+  const Scene scene = paper_scene();
+  BalloonProcess<4> process;
+  process.model = BalloonModel(make_wind_field(scene), make_balloon_map(scene), 0.1);
+  process.settings.turbulence = 0.8;
+  Mat4 full = Mat4::Zero();
+  full.diagonal() << 1e-3 + 0.00064, 1e-3 + 0.00064, 1e-2 + 0.064, 1e-2 + 0.064;
+  full(0, 2) = full(2, 0) = full(1, 3) = full(3, 1) = 0.0064;
+  EXPECT_LT((process.process_noise() - full).cwiseAbs().maxCoeff(), 1e-15);
+  process.settings.kick_full_covariance = false;
+  Mat4 velocities_only = Mat4::Zero();
+  velocities_only.diagonal() << 1e-3, 1e-3, 1e-2 + 0.064, 1e-2 + 0.064;
+  EXPECT_LT((process.process_noise() - velocities_only).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(EkfConsistency, UnderTheEnginesGustsTheFullKickCovarianceKeepsTheNeesInTheBand) {
+  // The truth gets the World's kicks (sigma_w = 0.8, before the step) besides the N(0, diag(q_pos,
+  // q_pos, q_vel, q_vel)) noise, so the release's Q is exactly the truth's. The kick's variance on the
+  // velocities alone misses its step into the position: the NEES drifts up from 4.
+  Scene scene = paper_scene();
+  scene.contacts.balloon_obstacle = false;
+  scene.contacts.balloon_wall = false;
+  EkfSettings full;
+  full.turbulence = 0.8;
+  EkfSettings velocities_only = full;
+  velocities_only.kick_full_covariance = false;
+  const NeesSummary f = model_truth_nees(scene, make_wind_field(scene), full, kRuns);
+  const NeesSummary v = model_truth_nees(scene, make_wind_field(scene), velocities_only, kRuns);
+  print("paper + kicks, the kick's full covariance", f);
+  print("paper + kicks, the kick on the velocities only", v);
+  const Band b = nees_band(4, kRuns);
+  EXPECT_GE(f.mean, b.lo);
+  EXPECT_LE(f.mean, b.hi);
+  EXPECT_LT(std::abs(f.mean - 4.0), std::abs(v.mean - 4.0));
+  EXPECT_EQ(f.repairs, 0);
 }
 
 TEST(EkfConsistency, NeesOnTheEngineWorld) {

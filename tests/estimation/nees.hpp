@@ -64,7 +64,10 @@ enum class PhiDraw {
 };
 
 // `runs` episodes of the model itself at the true phi, plus process noise N(0, Q) each tick,
-// observed from the scene's base with sigma = noise |p_base - p| at the truth. A 4-dim filter is
+// observed from the scene's base with sigma = noise |p_base - p| at the truth. With
+// settings.turbulence > 0 the truth also gets the engine's gusts: a velocity kick
+// N(0, turbulence^2 dt) per axis before each step (engine/world.cpp), which the step carries into the
+// position. A 4-dim filter is
 // told the true phi (the model is exact); an augmented one gets phi as `draw` says.
 inline NeesSummary model_truth_nees(const Scene& scene, const WindField& field, EkfSettings settings,
                                     int runs, std::uint64_t seed0 = 1000,
@@ -92,6 +95,11 @@ inline NeesSummary model_truth_nees(const Scene& scene, const WindField& field, 
     std::vector<double> e(T);
     for (int t = 0; t < T; ++t) {
       if (t > 0) {
+        if (settings.turbulence > 0.0) {
+          const double kick = settings.turbulence * std::sqrt(scene.dt);
+          z[2] += kick * proc.normal();
+          z[3] += kick * proc.normal();
+        }
         BalloonContacts c;
         z = g.step(z, phi, &c);
         touched = touched || c.any();

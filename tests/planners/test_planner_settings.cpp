@@ -27,7 +27,7 @@ const std::map<std::string, double>& documented_defaults() {
       {"cost.obstacle_clearance", 0.05}, {"cost.w_wall", 5000},            {"cost.wall_clearance", 0.05},
       {"cost.balloon_weight", 5000},    {"cost.balloon_clearance", 0.1},   {"cost.arm_clearance", 0.05},
       {"predictor.particles", 300},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
-      {"filter.second_order", 1},       {"filter.augment_phi", 0},
+      {"filter.kick_full_covariance", 1}, {"filter.second_order", 1},      {"filter.augment_phi", 0},
   };
   return d;
 }
