@@ -1,6 +1,6 @@
 # planning/ knows Eigen only: no Box2D, no OpenCV, no file I/O, so it can be lifted into another robot
 # (docs/library.md). This file serves three builds:
-#   - balloon-catch's own, as a subdirectory of the top level (bc_flags and BC_ROOT come from there);
+#   - balloon-catch's own, as a subdirectory of the top level (bc_flags comes from there);
 #   - another project's, copied in and added with add_subdirectory(planning);
 #   - on its own, `cmake -S planning`, to build and install the libraries and their CMake package.
 # Each folder is one library; its sources are globbed so that adding a file needs no edit here.

@@ -85,7 +85,7 @@ std::string settings_table() {
     name.resize(width, ' ');
     std::string value = setting_value_text(p.get(defaults));
     value.resize(std::max<std::size_t>(value.size(), 8), ' ');
-    std::string range_col = "[" + setting_value_text(p.min) + ", " + setting_value_text(p.max) + "]";
+    std::string range_col = setting_range_text(p);
     range_col.resize(std::max<std::size_t>(range_col.size(), 14), ' ');
     out += name + "  " + value + "  " + range_col + "  " + p.meaning + "\n";
   }

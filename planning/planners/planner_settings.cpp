@@ -90,6 +90,10 @@ std::string setting_value_text(double v) {
   return std::string(buf, r.ptr);
 }
 
+std::string setting_range_text(const PlannerParameter& p) {
+  return "[" + setting_value_text(p.min) + ", " + setting_value_text(p.max) + "]";
+}
+
 const std::vector<PlannerParameter>& planner_parameters() {
   static const std::vector<PlannerParameter> table = make_table();
   return table;
@@ -111,14 +115,13 @@ PlannerSettings planner_settings(const std::vector<SettingOverride>& overrides) 
     for (std::size_t k = 0; k < i; ++k) {
       if (overrides[k].name == o.name) throw std::invalid_argument(o.name + ": given twice");
     }
-    const std::string range = "[" + setting_value_text(p->min) + ", " + setting_value_text(p->max) + "]";
     if (!std::isfinite(o.value) || o.value < p->min || o.value > p->max) {
       throw std::invalid_argument(o.name + ": " + setting_value_text(o.value) + " is out of range (expected " +
-                                  (p->integer ? "a whole number" : "a number") + " in " + range + ")");
+                                  (p->integer ? "a whole number" : "a number") + " in " + setting_range_text(*p) + ")");
     }
     if (p->integer && o.value != std::floor(o.value)) {
       throw std::invalid_argument(o.name + ": " + setting_value_text(o.value) + " is not a whole number (expected one in " +
-                                  range + ")");
+                                  setting_range_text(*p) + ")");
     }
     p->set(s, o.value);
   }

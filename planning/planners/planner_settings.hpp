@@ -39,6 +39,8 @@ const PlannerParameter* find_planner_parameter(const std::string& name);
 // A setting's value, bound or default as text: whole numbers in full ("100000", not "1e+05"),
 // others in their shortest round-trip form ("0.05", "1e-12", "-inf").
 std::string setting_value_text(double v);
+// A setting's accepted range as text: "[1, 1000]".
+std::string setting_range_text(const PlannerParameter& p);
 
 // NAME = VALUE, as given on the command line (VALUE already a number).
 struct SettingOverride {
