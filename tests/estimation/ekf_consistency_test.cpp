@@ -114,6 +114,26 @@ TEST(EkfConsistency, TheContactRemedyKeepsTheNeesNearTheBandWhereContactsAreFreq
   EXPECT_GT(p.mean_contact_runs, 2.0 * r.mean_contact_runs);
 }
 
+TEST(EkfConsistency, WithTheGustsAloneInQTheNeesStaysInTheBand) {
+  // q_pos = q_vel = 0: Q is the kick's covariance alone, of rank 2 (the kick never moves p - dt v),
+  // and the truth's only noise is the kick. The filter must stay consistent with a singular Q. The
+  // scene keeps the balloon's contacts (the engine's default): with them off, the truth and the
+  // estimate may cross an obstacle's centre, where the softened dispersion field's gradient reaches
+  // 1 / softening = 1e4 s^-2 and no linearisation holds (docs/estimation.md).
+  const Scene scene = paper_scene();
+  EkfSettings gusts_only;
+  gusts_only.turbulence = 0.8;
+  gusts_only.q_pos = 0.0;
+  gusts_only.q_vel = 0.0;
+  const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), gusts_only, kRuns);
+  print("paper + kicks, Q the kick's alone (rank 2)", s);
+  const Band b = nees_band(4, kRuns);
+  EXPECT_GE(s.mean, b.lo);
+  EXPECT_LE(s.mean, b.hi);
+  EXPECT_GT(s.contact_runs, 10);
+  EXPECT_EQ(s.repairs, 0);
+}
+
 // The NEES of the filter on the engine's truth: `runs` random starts of the scene, the robot at
 // rest at its start, phi_told as the World draws it.
 NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
