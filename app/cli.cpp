@@ -167,6 +167,8 @@ int run_cli(int argc, char** argv) {
       ->type_name("I/N");
   eval->add_option("--json", eo.json_path, "Write the results as JSON (docs/eval-format.md)")->type_name("F.json");
   eval->add_option("--csv", eo.csv_path, "Write one row per trial and planner")->type_name("F.csv");
+  eval->add_option("--table", eo.table_path, "Write the results table for a paper: Markdown (.md) or LaTeX (.tex)")
+      ->type_name("F.md|F.tex");
   eval->add_option("--plot", eo.plot_path, "Write a PNG plot of epsilon and success rates")->type_name("F.png");
   eval->add_flag("--force", eo.force, "Overwrite existing output files");
   std::vector<std::string> eval_set;
@@ -176,6 +178,8 @@ int run_cli(int argc, char** argv) {
   merge->add_option("SHARDS", mo.shard_paths, "JSON files written by eval --shard I/N --json")->required()->type_name("SHARD.json");
   merge->add_option("--json", mo.json_path, "Write the merged JSON")->type_name("F.json");
   merge->add_option("--csv", mo.csv_path, "Write the merged CSV")->type_name("F.csv");
+  merge->add_option("--table", mo.table_path, "Write the merged results table: Markdown (.md) or LaTeX (.tex)")
+      ->type_name("F.md|F.tex");
   merge->add_option("--plot", mo.plot_path, "Write the merged plot")->type_name("F.png");
   merge->add_flag("--force", mo.force, "Overwrite existing output files");
   CLI::App* compare = eval->add_subcommand("compare", "Pair two evaluations of the same scene and seeds, trial by trial");

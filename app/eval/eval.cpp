@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/eval/eval_files.hpp"
+#include "app/eval/paper_table.hpp"
 #include "app/eval/plot.hpp"
 #include "app/eval/stats.hpp"
 #include "app/sim/episode.hpp"
@@ -629,10 +630,7 @@ std::string table_text(const EvalResult& r) {
     for (const auto& m : mc) wp = std::max(wp, m.a.size() + m.b.size() + 4);
     for (const auto& m : mc) {
       const std::string pair = m.a + " vs " + m.b;
-      std::string p;
-      if (m.p_value >= 0.001) p = cell("%.3f", m.p_value);
-      else if (m.p_value > 0) p = cell("%.2g", m.p_value);
-      else p = "< 1e-300";
+      const std::string p = p_value_text(m.p_value);
       std::snprintf(line, sizeof line, "  %-*s  only %s succeeded: %4d, only %s: %4d, both: %4d, neither: %4d   p = %s\n",
                     static_cast<int>(wp), pair.c_str(), m.a.c_str(), m.a_only, m.b.c_str(), m.b_only, m.both, m.neither,
                     p.c_str());
@@ -747,14 +745,16 @@ std::optional<std::string> outputs_problem(const std::vector<Output>& outs, bool
     if (!seen.insert(o.path).second) return o.path + ": given for two outputs";
     if (std::string(o.what) == "plot" && !has_png_extension(o.path))
       return o.path + ": the plot must be a .png file";
+    if (std::string(o.what) == "table" && !table_format_of(o.path))
+      return o.path + ": the table must be a .md (Markdown) or .tex (LaTeX) file";
     if (auto p = output_problem(o.path, force)) return *p;
   }
   return std::nullopt;
 }
 
 // Writes each output whole or not at all; reports each on `err`. False if one failed.
-bool write_outputs(const EvalResult& r, const std::string& json, const std::string& csv, const std::string& plot,
-                   std::ostream& err, const std::string& who) {
+bool write_outputs(const EvalResult& r, const std::string& json, const std::string& csv, const std::string& table,
+                   const std::string& plot, std::ostream& err, const std::string& who) {
   bool ok = true;
   auto text_out = [&](const std::string& path, const std::string& text) {
     if (path.empty()) return;
@@ -767,6 +767,7 @@ bool write_outputs(const EvalResult& r, const std::string& json, const std::stri
   };
   text_out(json, to_json_text(r));
   text_out(csv, csv_text(r));
+  if (!table.empty()) text_out(table, paper_table_text(r, *table_format_of(table)));
   if (!plot.empty()) {
     if (write_plot(r, plot)) {
       err << "wrote " << plot << "\n";
@@ -820,7 +821,8 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
       return kBadInput;
     }
   }
-  if (auto p = outputs_problem({{o.json_path, "json"}, {o.csv_path, "csv"}, {o.plot_path, "plot"}}, o.force)) {
+  if (auto p = outputs_problem(
+          {{o.json_path, "json"}, {o.csv_path, "csv"}, {o.table_path, "table"}, {o.plot_path, "plot"}}, o.force)) {
     err << who << ": " << *p << "\n";
     return kBadInput;
   }
@@ -839,7 +841,7 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
     return kFailure;
   }
   out << table_text(r) << std::flush;
-  const bool ok = write_outputs(r, o.json_path, o.csv_path, o.plot_path, err, who);
+  const bool ok = write_outputs(r, o.json_path, o.csv_path, o.table_path, o.plot_path, err, who);
   if (r.interrupted) {
     err << who << ": interrupted: " << r.trials_completed() << " of "
         << shard_trials(o.trials, o.shard_index, o.shard_count).size() << " trials completed"
@@ -856,7 +858,8 @@ int eval_merge_command(const MergeOptions& o, std::ostream& out, std::ostream& e
     err << who << ": no shard files given\n";
     return kBadInput;
   }
-  if (auto p = outputs_problem({{o.json_path, "json"}, {o.csv_path, "csv"}, {o.plot_path, "plot"}}, o.force)) {
+  if (auto p = outputs_problem(
+          {{o.json_path, "json"}, {o.csv_path, "csv"}, {o.table_path, "table"}, {o.plot_path, "plot"}}, o.force)) {
     err << who << ": " << *p << "\n";
     return kBadInput;
   }
@@ -882,7 +885,7 @@ int eval_merge_command(const MergeOptions& o, std::ostream& out, std::ostream& e
     return kBadInput;
   }
   out << table_text(merged) << std::flush;
-  return write_outputs(merged, o.json_path, o.csv_path, o.plot_path, err, who) ? kOk : kFailure;
+  return write_outputs(merged, o.json_path, o.csv_path, o.table_path, o.plot_path, err, who) ? kOk : kFailure;
 }
 
 int eval_merge_command(const std::vector<std::string>& shard_paths, const std::string& json_path, bool force,

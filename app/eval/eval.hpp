@@ -34,6 +34,7 @@ struct EvalOptions {
   int shard_count = 1;               // N of --shard I/N
   std::string json_path;             // empty: no JSON
   std::string csv_path;              // empty: no CSV
+  std::string table_path;            // empty: none; .md (Markdown) or .tex (LaTeX): paper_table.hpp
   std::string plot_path;             // empty: no plot; must end in .png
   bool force = false;                // overwrite existing outputs
   bool progress = false;             // a progress bar with an ETA on `err` (the CLI: stderr is a terminal)
@@ -46,6 +47,7 @@ struct MergeOptions {
   std::vector<std::string> shard_paths;  // JSON files written by `balloon eval --shard I/N --json F`
   std::string json_path;             // the merged JSON; empty: none
   std::string csv_path;              // empty: none
+  std::string table_path;            // empty: none; .md or .tex
   std::string plot_path;             // empty: none; must end in .png
   bool force = false;
 };

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "app/eval/eval.hpp"
+#include "app/eval/paper_table.hpp"
 #include "app/eval/plot.hpp"
 #include "app/sim/episode.hpp"
 #include "engine/scene.hpp"
@@ -155,6 +156,9 @@ TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
     EXPECT_EQ(one.jobs, 1);
     SCOPED_TRACE("jobs 1 vs 2");
     expect_same_evaluation(one, ref);
+    // The paper table holds no timing: the same bytes.
+    EXPECT_EQ(paper_table_text(one, TableFormat::kMarkdown), paper_table_text(ref, TableFormat::kMarkdown));
+    EXPECT_EQ(paper_table_text(one, TableFormat::kLatex), paper_table_text(ref, TableFormat::kLatex));
   }
   TempDir dir;
   std::vector<std::string> shards;
@@ -184,8 +188,19 @@ TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
     SCOPED_TRACE("3 shards merged vs unsharded");
     expect_same_evaluation(merged, ref);
   }
+  {
+    // The merged paper table is the unsharded run's, but for the caption's scene file (a scene built
+    // in code has none).
+    MergeOptions m;
+    m.shard_paths = shards;
+    m.table_path = dir.file("merged.tex");
+    std::ostringstream mout, merr;
+    ASSERT_EQ(eval_merge_command(m, mout, merr), 0) << merr.str();
+    EXPECT_EQ(read(m.table_path), paper_table_text(ref, TableFormat::kLatex));
+  }
   // Only the final files remain: no partial file is left behind.
-  EXPECT_EQ(dir.names(), (std::vector<std::string>{"merged.json", "shard0.json", "shard1.json", "shard2.json"}));
+  EXPECT_EQ(dir.names(),
+            (std::vector<std::string>{"merged.json", "merged.tex", "shard0.json", "shard1.json", "shard2.json"}));
 }
 
 // The format tests share a small real result: 3 trials of naive and ekf-pf on small_options()'s
@@ -383,6 +398,13 @@ TEST(EvalCommand, BadInputIsRefusedBeforeAnyEpisodeRuns) {
   o = small_options();
   o.plot_path = dir.file("eval.jpg");
   expect_refused(o, ".png");
+  o = small_options();
+  o.table_path = dir.file("eval.txt");
+  expect_refused(o, ".md (Markdown) or .tex (LaTeX)");
+  o = small_options();
+  o.json_path = dir.file("eval.md");
+  o.table_path = dir.file("eval.md");
+  expect_refused(o, "given for two outputs");
   o = small_options();
   o.planners = {"naive", "bogus"};
   expect_refused(o, "bogus");
