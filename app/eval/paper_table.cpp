@@ -115,12 +115,14 @@ std::string latex(const EvalResult& r) {
   std::ostringstream os;
   os << "% balloon eval. Needs \\usepackage{booktabs}.\n";
   os << "% " << single_line(caption(r)) << "\n";
-  os << "\\begin{tabular}{lrrrrrrr}\n\\toprule\n";
-  os << "Planner & $n$ & Success (\\%) & 95\\,\\% Wilson & $\\varepsilon$ mean $\\pm$ std (m) & "
-        "$\\varepsilon$ median (m) & Reached (\\%) & Mean NEES \\\\\n\\midrule\n";
+  // Two header rows and no n column (the caption has the trial count): the table then fits the text
+  // width of an article in \\small.
+  os << "\\begin{tabular}{lrrrrrr}\n\\toprule\n";
+  os << "Planner & Success & 95\\,\\% Wilson & $\\varepsilon$ (m) & $\\varepsilon$ (m) & Reached & Mean \\\\\n";
+  os << " & (\\%) & interval (\\%) & mean $\\pm$ std & median & (\\%) & NEES \\\\\n\\midrule\n";
   for (const Row& x : rows(r, TableFormat::kLatex))
-    os << x.planner << " & " << x.n << " & " << x.success << " & " << x.ci << " & " << x.eps << " & " << x.median
-       << " & " << x.reached << " & " << x.nees << " \\\\\n";
+    os << x.planner << " & " << x.success << " & " << x.ci << " & " << x.eps << " & " << x.median << " & " << x.reached
+       << " & " << x.nees << " \\\\\n";
   os << "\\bottomrule\n\\end{tabular}\n";
   for (const auto& m : mcnemar_pairs(r))
     os << "% McNemar, " << latex_escaped(m.a) << " vs " << latex_escaped(m.b) << ": " << m.a_only << " only "

@@ -111,23 +111,22 @@ TEST(PaperTable, LatexIsABooktabsTabularWithTheSameCells) {
   const std::string t = paper_table_text(r, TableFormat::kLatex);
   const auto ls = lines(t);
   std::size_t begin = 0;
-  while (begin < ls.size() && ls[begin] != "\\begin{tabular}{lrrrrrrr}") {
+  while (begin < ls.size() && ls[begin] != "\\begin{tabular}{lrrrrrr}") {
     // Before the tabular only comments: a scene name's line break does not end one.
     EXPECT_EQ(ls[begin].rfind("%", 0), 0u) << ls[begin];
     ++begin;
   }
-  ASSERT_LT(begin + 3, ls.size()) << t;
+  ASSERT_LT(begin + 8, ls.size()) << t;
   EXPECT_EQ(ls[begin + 1], "\\toprule");
-  EXPECT_EQ(ls[begin + 3], "\\midrule");
+  EXPECT_EQ(ls[begin + 4], "\\midrule");
   EXPECT_NE(t.find("planner settings predictor.particles=100"), std::string::npos) << t;
-  EXPECT_TRUE(has_line(t, "naive & 4 & 25.0 & [4.6, 69.9] & $0.500 \\pm 0.216$ & 0.550 & 25.0 & -- \\\\")) << t;
-  EXPECT_TRUE(has_line(t, "ekf-pf & 4 & 75.0 & [30.1, 95.4] & $0.250 \\pm 0.147$ & 0.225 & 75.0 & 4.50 \\\\")) << t;
-  EXPECT_EQ(ls[begin + 6], "\\bottomrule");
-  EXPECT_EQ(ls[begin + 7], "\\end{tabular}");
-  for (std::size_t i = begin + 2; i < begin + 6; ++i) {
-    if (i == begin + 3) continue;
-    EXPECT_EQ(std::count(ls[i].begin(), ls[i].end(), '&'), 7) << ls[i];
-  }
+  EXPECT_TRUE(has_line(t, "naive & 25.0 & [4.6, 69.9] & $0.500 \\pm 0.216$ & 0.550 & 25.0 & -- \\\\")) << t;
+  EXPECT_TRUE(has_line(t, "ekf-pf & 75.0 & [30.1, 95.4] & $0.250 \\pm 0.147$ & 0.225 & 75.0 & 4.50 \\\\")) << t;
+  EXPECT_EQ(ls[begin + 7], "\\bottomrule");
+  EXPECT_EQ(ls[begin + 8], "\\end{tabular}");
+  // Two header rows and the two planners, each with the tabular's 7 columns.
+  for (std::size_t i : {begin + 2, begin + 3, begin + 5, begin + 6})
+    EXPECT_EQ(std::count(ls[i].begin(), ls[i].end(), '&'), 6) << ls[i];
   EXPECT_TRUE(has_line(t, "% McNemar, ekf-pf vs naive: 3 only ekf-pf, 1 only naive, p = 0.625")) << t;
 }
 
