@@ -62,7 +62,7 @@ std::string caption(const EvalResult& r) {
      << cell("%g", r.catch_radius) << " m";
   if (r.shard_count > 1) os << "; shard " << r.shard_index << "/" << r.shard_count << ", " << done << " trials";
   if (!r.settings.empty()) os << "; planner settings " << overrides_text(r.settings);
-  if (r.interrupted) os << "; INTERRUPTED: the " << done << " trials completed";
+  if (r.interrupted) os << "; INTERRUPTED, trials completed: " << done;
   os << ".";
   return os.str();
 }

@@ -363,8 +363,13 @@ TEST(EvalCommand, InterruptWritesTheCompletedTrialsMarkedInterrupted) {
   };
   o.json_path = dir.file("eval.json");
   o.csv_path = dir.file("eval.csv");
+  o.table_path = dir.file("eval.md");
   std::ostringstream out, err;
   EXPECT_EQ(eval_command(o, out, err), 130);
+  // The paper table is the completed trial's and says so.
+  const std::string table = read(o.table_path);
+  EXPECT_NE(table.find("INTERRUPTED, trials completed: 1"), std::string::npos) << table;
+  EXPECT_NE(table.find("| naive | 1 |"), std::string::npos) << table;
   const nlohmann::json j = nlohmann::json::parse(read(o.json_path));
   EXPECT_TRUE(j["interrupted"].get<bool>());
   EXPECT_EQ(j["trials_completed"], 1);

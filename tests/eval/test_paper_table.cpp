@@ -133,7 +133,7 @@ TEST(PaperTable, LatexIsABooktabsTabularWithTheSameCells) {
 TEST(PaperTable, SaysWhenTheRunWasInterruptedOrIsOneShard) {
   EvalResult r = synthetic();
   r.interrupted = true;
-  EXPECT_NE(paper_table_text(r, TableFormat::kMarkdown).find("INTERRUPTED: the 4 trials completed"), std::string::npos);
+  EXPECT_NE(paper_table_text(r, TableFormat::kMarkdown).find("INTERRUPTED, trials completed: 4"), std::string::npos);
   r.interrupted = false;
   r.shard_index = 1;
   r.shard_count = 3;
