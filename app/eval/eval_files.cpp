@@ -10,11 +10,13 @@
 namespace bc::eval {
 namespace fs = std::filesystem;
 
-bool has_png_extension(const std::string& path) {
+std::string lower_extension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext == ".png";
+  return ext;
 }
+
+bool has_png_extension(const std::string& path) { return lower_extension(path) == ".png"; }
 
 bool write_atomically(const std::string& final_path, const std::function<bool(const std::string&)>& write) {
   try {

@@ -11,6 +11,8 @@ namespace bc::eval {
 
 using bc::output_problem;
 
+// A file name's extension, lower-cased, with its dot: "F.PNG" gives ".png", "F" gives "".
+std::string lower_extension(const std::string& path);
 bool has_png_extension(const std::string& path);
 
 // Runs `write(temp_path)`, then renames the temporary file to `final_path`; on any failure, an

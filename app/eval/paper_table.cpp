@@ -1,12 +1,11 @@
 #include "app/eval/paper_table.hpp"
 
-#include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <filesystem>
 #include <sstream>
 #include <vector>
 
+#include "app/eval/eval_files.hpp"
 #include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
 
@@ -16,7 +15,8 @@ namespace {
 // What a report cell holds for a number that does not exist (no filter, no episode).
 constexpr const char* kNone = "–";
 
-// Control characters would break a row or a comment line.
+// Control characters would break a row or a comment line. (one_line, app/text.hpp, maps only line
+// breaks, which is enough for a message but not for a vertical tab in a table.)
 std::string single_line(const std::string& s) {
   std::string out;
   for (const char c : s) out += std::iscntrl(static_cast<unsigned char>(c)) ? ' ' : c;
@@ -134,8 +134,7 @@ std::string latex(const EvalResult& r) {
 }  // namespace
 
 std::optional<TableFormat> table_format_of(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext == ".md" || ext == ".markdown") return TableFormat::kMarkdown;
   if (ext == ".tex") return TableFormat::kLatex;
   return std::nullopt;

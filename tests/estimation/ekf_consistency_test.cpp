@@ -28,6 +28,13 @@ void print(const char* what, const NeesSummary& s) {
               s.rejected, s.repairs, s.reinits);
 }
 
+// Whether a mean NEES lies in the 95 % band of the mean of kRuns runs of `dof` degrees of freedom.
+::testing::AssertionResult mean_in_band(double mean, int dof) {
+  const Band b = nees_band(dof, kRuns);
+  if (mean >= b.lo && mean <= b.hi) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "mean NEES " << mean << " outside [" << b.lo << ", " << b.hi << "]";
+}
+
 WindField field_with_dispersion(const Scene& scene, double w_obstacles) {
   WindField f = make_wind_field(scene);
   f.w_obstacles = w_obstacles;
@@ -51,9 +58,7 @@ TEST(EkfConsistency, AverageNeesIsInTheBandWithoutContacts) {
   scene.contacts.balloon_wall = false;
   const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), EkfSettings(), kRuns);
   print("paper, no contacts", s);
-  const Band b = nees_band(4, kRuns);
-  EXPECT_GE(s.mean, b.lo);
-  EXPECT_LE(s.mean, b.hi);
+  EXPECT_TRUE(mean_in_band(s.mean, 4));
   EXPECT_EQ(s.contact_runs, 0);
   EXPECT_EQ(s.repairs, 0);
 }
@@ -66,9 +71,7 @@ TEST(EkfConsistency, AverageNeesIsInTheBandOnThePaperScene) {
   first_order.second_order = false;
   print("paper, first-order prediction",
         model_truth_nees(scene, make_wind_field(scene), first_order, kRuns));
-  const Band b = nees_band(4, kRuns);
-  EXPECT_GE(s.mean, b.lo);
-  EXPECT_LE(s.mean, b.hi);
+  EXPECT_TRUE(mean_in_band(s.mean, 4));
   EXPECT_GT(s.contact_runs, 10);  // the truth does touch walls and boxes here
   EXPECT_EQ(s.repairs, 0);
 }
@@ -81,9 +84,7 @@ TEST(EkfConsistency, TheAugmentedFilterIsConsistentInFiveDimensions) {
   const NeesSummary s =
       model_truth_nees(scene, make_wind_field(scene), settings, kRuns, 1000, PhiDraw::kFromPrior);
   print("paper, augmented, phi from the prior", s);
-  const Band b = nees_band(5, kRuns);
-  EXPECT_GE(s.mean, b.lo);
-  EXPECT_LE(s.mean, b.hi);
+  EXPECT_TRUE(mean_in_band(s.mean, 5));
   // Drawn as the World draws it, the prior's variance (phi_noise |phi_told|)^2 is too small when
   // |phi_told| < |phi|, and phi is learned slowly: reported, not asserted.
   print("paper, augmented, phi as the world draws it",
@@ -127,9 +128,7 @@ TEST(EkfConsistency, WithTheGustsAloneInQTheNeesStaysInTheBand) {
   gusts_only.q_vel = 0.0;
   const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), gusts_only, kRuns);
   print("paper + kicks, Q the kick's alone (rank 2)", s);
-  const Band b = nees_band(4, kRuns);
-  EXPECT_GE(s.mean, b.lo);
-  EXPECT_LE(s.mean, b.hi);
+  EXPECT_TRUE(mean_in_band(s.mean, 4));
   EXPECT_GT(s.contact_runs, 10);
   EXPECT_EQ(s.repairs, 0);
 }
@@ -209,9 +208,7 @@ TEST(EkfConsistency, UnderTheEnginesGustsTheFullKickCovarianceKeepsTheNeesInTheB
   const NeesSummary v = model_truth_nees(scene, make_wind_field(scene), velocities_only, kRuns);
   print("paper + kicks, the kick's full covariance", f);
   print("paper + kicks, the kick on the velocities only", v);
-  const Band b = nees_band(4, kRuns);
-  EXPECT_GE(f.mean, b.lo);
-  EXPECT_LE(f.mean, b.hi);
+  EXPECT_TRUE(mean_in_band(f.mean, 4));
   EXPECT_EQ(f.repairs, 0);
 }
 
