@@ -9,7 +9,14 @@
 
 namespace bc {
 
+// How the base moves (the scene's robot.drive).
+enum class Drive {
+  kHolonomic,     // the paper's: commanded by its x and y accelerations
+  kDifferential,  // a unicycle: forward and turning accelerations; it cannot move sideways
+};
+
 struct RobotParams {
+  Drive drive = Drive::kHolonomic;
   Vec2 base = Vec2(0.5, 0.5);            // start position of the base, m
   Vec2 joints = Vec2(0.785398, 2.8);     // start [theta1 absolute, theta2 relative], rad
   double base_radius = 0.25;             // m
@@ -20,6 +27,11 @@ struct RobotParams {
   // last stretch the link has no collision shape, so a caught balloon can sit at the end effector
   // instead of being knocked away by the link that brought it there.
   double gripper = 0.2;
+  // A differential base only: its start heading (rad, 0 faces +x) and its turning limit |d omega / dt|
+  // (rad/s^2). Its forward acceleration is limited by max_base_accel; theta1 is then measured from
+  // the heading (the arm turns with the base).
+  double heading = 0.0;
+  double max_turn_accel = 6.0;
 };
 
 // Width of the links' collision boxes (the engine's fixtures), m. The links only matter for
