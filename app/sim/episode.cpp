@@ -48,7 +48,10 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
 Episode::~Episode() = default;
 
 void Episode::set_planner(const std::string& name) {
-  planner_ = make_planner(name, options_.planner_settings);
+  planner_ = make_planner<HolonomicArm>(name, options_.planner_settings);
+  if (!options_.faults.planner.empty()) {
+    planner_ = std::make_unique<FaultInjectingPlanner<HolonomicArm>>(std::move(planner_), options_.faults.planner);
+  }
   planner_->reset(make_planner_context(scene_, *world_, *oracle_world_));
   planner_name_ = name;
 }
@@ -82,7 +85,7 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   }
   record_.mode = manual ? "manual" : "auto";
 
-  PlannerInput in;
+  PlannerInput<HolonomicArm> in;
   in.tick = world_->tick();
   in.observation = world_->observe();
   in.robot = world_->robot();
@@ -90,44 +93,36 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   const FaultInjection& f = options_.faults;
   if (f.nan_observation_ticks.count(in.tick)) in.observation[0] = std::numeric_limits<double>::quiet_NaN();
   if (f.inf_observation_ticks.count(in.tick)) in.observation[1] = std::numeric_limits<double>::infinity();
-  in.faults.indefinite_covariance = f.indefinite_covariance_ticks.count(in.tick) > 0;
-  in.faults.nan_goal = f.nan_goal_ticks.count(in.tick) > 0;
 
-  {
-    PlanDebug fresh;
-    fresh.particles.swap(debug_.particles);
-    fresh.ee_path.swap(debug_.ee_path);
-    fresh.particles.clear();
-    fresh.ee_path.clear();
-    debug_ = std::move(fresh);
-  }
   const auto t0 = std::chrono::steady_clock::now();
-  Eigen::Vector4d u = planner_->plan(in, debug_);
+  const PlanResult<HolonomicArm>& result = planner_->plan(in);
   const auto t1 = std::chrono::steady_clock::now();
+  const Belief& belief = result.belief;
   const double ms = options_.measure_time ? std::chrono::duration<double, std::milli>(t1 - t0).count() : 0.0;
   tick_ms_.push_back(ms);
+  Eigen::Vector4d u = result.command;
   if (manual) u = *manual;
   u = clamp_control(scene_.robot, u);
 
   record_.observation = in.observation;
-  record_.has_estimate = debug_.has_estimate;
-  record_.estimate = debug_.estimate;
-  record_.cov = debug_.cov;
-  record_.goal = debug_.goal;
-  if (options_.keep_particles) record_.particles = debug_.particles;
-  record_.ee_path = debug_.ee_path;
+  record_.has_estimate = belief.has_estimate;
+  record_.estimate = belief.estimate;
+  record_.cov = belief.cov;
+  record_.goal = belief.goal;
+  if (options_.keep_particles) record_.particles = belief.particles;
+  record_.ee_path = belief.ee_path;
   record_.control = u;
   record_.tick_ms = ms;
-  if (debug_.observation_rejected) ++rejected_;
-  record_.faults.observation_rejected = debug_.observation_rejected;
-  record_.faults.covariance_repairs = debug_.covariance_repairs;
-  record_.faults.solver_failed = debug_.solver_failed;
-  record_.faults.solver_converged = debug_.solver_converged;
-  faults_.covariance_repairs += debug_.covariance_repairs;
-  if (debug_.solver_failed) ++faults_.solver_failures;
-  if (!debug_.solver_converged && !debug_.solver_failed) ++faults_.solver_not_converged;
-  if (debug_.has_estimate) {
-    const double e = nees(record_.balloon, debug_.estimate, debug_.cov);
+  if (belief.observation_rejected) ++rejected_;
+  record_.faults.observation_rejected = belief.observation_rejected;
+  record_.faults.covariance_repairs = belief.covariance_repairs;
+  record_.faults.solver_failed = belief.solver_failed;
+  record_.faults.solver_converged = belief.solver_converged;
+  faults_.covariance_repairs += belief.covariance_repairs;
+  if (belief.solver_failed) ++faults_.solver_failures;
+  if (!belief.solver_converged && !belief.solver_failed) ++faults_.solver_not_converged;
+  if (belief.has_estimate) {
+    const double e = nees(record_.balloon, belief.estimate, belief.cov);
     if (std::isfinite(e)) {
       nees_sum_ += e;
       ++nees_count_;

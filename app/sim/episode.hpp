@@ -12,19 +12,21 @@
 #include "app/sim/tick_record.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
+#include "planning/model/holonomic_arm.hpp"
+#include "planning/planners/fault_injection.hpp"
 #include "planning/planners/planner.hpp"
 #include "planning/planners/planner_settings.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 
 // Faults injected at given ticks, for the tests of docs/reliability.md: the loop corrupts the
-// observation or tells the planner to corrupt its own state, and the real detection and handling
-// paths run. Empty in a real run.
+// observation, or the planner is wrapped in a FaultInjectingPlanner that corrupts its own state,
+// and the real detection and handling paths run. Empty in a real run.
 struct FaultInjection {
   std::set<int> nan_observation_ticks;          // o(t)[0] = NaN
   std::set<int> inf_observation_ticks;          // o(t)[1] = +Inf
-  std::set<int> indefinite_covariance_ticks;    // PlannerFaults::indefinite_covariance
-  std::set<int> nan_goal_ticks;                 // PlannerFaults::nan_goal (the solve fails)
+  PlannerFaultSchedule planner;                 // the filter's covariance, the solver's goal
 };
 
 struct EpisodeOptions {
@@ -74,9 +76,8 @@ class Episode {
   EpisodeOptions options_;
   std::unique_ptr<World> world_;
   std::unique_ptr<BalloonOnlyWorld> oracle_world_;
-  std::unique_ptr<Planner> planner_;
+  std::unique_ptr<Planner<HolonomicArm>> planner_;
   std::string planner_name_;
-  PlanDebug debug_;
   TickRecord record_;
   std::vector<double> tick_ms_;
   double nees_sum_ = 0.0;

@@ -3,11 +3,13 @@
 // Todorov, "Control-Limited Differential Dynamic Programming", ICRA 2014, Algorithm 1):
 //   min_x 0.5 x^T H x + g^T x   s.t.  lower <= x <= upper
 // solved by a projected Newton method: Newton steps on the free dimensions, a projected Armijo line
-// search, and the clamped set recomputed from the gradient at every iteration. Fixed size 4 (the
-// robot's command): the free-subspace inverse comes from a 4x4 Cholesky of H with the clamped rows
-// and columns replaced by the identity, written out so that nothing is allocated, no dynamic sizes
-// appear and the whole solve stays in registers.
-#include "planning/model/types.hpp"
+// search, and the clamped set recomputed from the gradient at every iteration. Any fixed size N (the
+// robot's control size): the free-subspace inverse comes from a Cholesky factorisation of H with the
+// clamped rows and columns replaced by the identity. Nothing is allocated and no dynamic sizes
+// appear; N = 4, the paper's robot, has its Cholesky inverse written out on scalars (box_qp.cpp).
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
 
 namespace bc {
 
@@ -27,25 +29,173 @@ enum class BoxQpStatus {
   kNotPositiveDefinite, // H restricted to the free dimensions is not positive definite
 };
 
+template <int N>
 struct BoxQpResult {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
   BoxQpStatus status = BoxQpStatus::kConverged;
-  Vec4 x = Vec4::Zero();
+  Vector x = Vector::Zero();
   // free[i] is 1 if dimension i is not clamped at the solution (at a bound with the gradient
   // pushing outwards), 0 if clamped.
-  Eigen::Matrix<double, 4, 1> free = Eigen::Matrix<double, 4, 1>::Ones();
+  Vector free = Vector::Ones();
   // H_ff^{-1} padded with zeros on the clamped rows and columns, for the feedback gain
   // K = -H_ff^{-1} Q_ux,f. Valid unless status is kNotPositiveDefinite.
-  Mat4 free_inverse = Mat4::Zero();
+  Matrix free_inverse = Matrix::Zero();
   int iterations = 0;
   bool ok() const { return status != BoxQpStatus::kNotPositiveDefinite; }
 };
 
-// The inverse of a symmetric positive definite 4x4 matrix by Cholesky; false (out untouched) if a
-// pivot is not positive.
-bool cholesky_inverse(const Mat4& H, Mat4& out);
+// The inverse of a symmetric positive definite matrix by Cholesky; false (out untouched) if a pivot
+// is not positive (NaN included). The 4x4 case is written out (box_qp.cpp); the others use Eigen's
+// LLT and reject a factor whose diagonal is not positive and finite.
+bool cholesky_inverse(const Eigen::Matrix4d& H, Eigen::Matrix4d& out);
+template <int N>
+bool cholesky_inverse(const Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, N>& out);
 
 // x0 is the warm start (clamped to the box first). lower <= upper per dimension.
-void solve_box_qp(const Mat4& H, const Vec4& g, const Vec4& lower, const Vec4& upper, const Vec4& x0,
-                  const BoxQpSettings& settings, BoxQpResult& out);
+template <int N>
+void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
+                  const Eigen::Matrix<double, N, 1>& lower, const Eigen::Matrix<double, N, 1>& upper,
+                  const Eigen::Matrix<double, N, 1>& x0, const BoxQpSettings& settings, BoxQpResult<N>& out);
+
+// ---------------------------------------------------------------------------------------------
+// Implementation.
+
+template <int N>
+bool cholesky_inverse(const Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, N>& out) {
+  if constexpr (N == 4) {
+    return cholesky_inverse(static_cast<const Eigen::Matrix4d&>(H), out);
+  } else {
+    const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(H);
+    if (llt.info() != Eigen::Success) return false;
+    const auto d = llt.matrixLLT().diagonal();
+    if (!((d.array() > 0.0).all() && d.allFinite())) return false;
+    out = llt.solve(Eigen::Matrix<double, N, N>::Identity());
+    return true;
+  }
+}
+
+namespace box_qp_detail {
+
+// Clamped: at a bound with the gradient pushing out of the box. Bounds are compared exactly: a
+// coordinate on a bound got there by cwiseMax/cwiseMin, which return the bound itself.
+template <int N>
+Eigen::Matrix<double, N, 1> free_mask(const Eigen::Matrix<double, N, 1>& x, const Eigen::Matrix<double, N, 1>& grad,
+                                      const Eigen::Matrix<double, N, 1>& lower,
+                                      const Eigen::Matrix<double, N, 1>& upper) {
+  Eigen::Matrix<double, N, 1> f;
+  for (int i = 0; i < N; ++i) {
+    const bool clamped = (x[i] == lower[i] && grad[i] > 0.0) || (x[i] == upper[i] && grad[i] < 0.0);
+    f[i] = clamped ? 0.0 : 1.0;
+  }
+  return f;
+}
+
+// H on the free dimensions, the identity on the clamped ones: its inverse is H_ff^{-1} on the free
+// block and the identity on the clamped one; the caller zeroes the latter.
+template <int N>
+bool invert_free(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& f,
+                 Eigen::Matrix<double, N, N>& inverse) {
+  using Matrix = Eigen::Matrix<double, N, N>;
+  // All free, the common case (about 95% of the nodes of an episode): the masks multiply by one and
+  // add zero, so H itself gives the same bits without them.
+  if (f.isOnes(0.0)) return cholesky_inverse<N>(H, inverse);
+  Matrix Hm = H.cwiseProduct(f * f.transpose());
+  Hm.diagonal() += Eigen::Matrix<double, N, 1>::Ones() - f;
+  if (!cholesky_inverse<N>(Hm, inverse)) return false;
+  inverse = inverse.cwiseProduct(f * f.transpose()).eval();
+  return true;
+}
+
+}  // namespace box_qp_detail
+
+template <int N>
+void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
+                  const Eigen::Matrix<double, N, 1>& lower, const Eigen::Matrix<double, N, 1>& upper,
+                  const Eigen::Matrix<double, N, 1>& x0, const BoxQpSettings& settings, BoxQpResult<N>& out) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using box_qp_detail::free_mask;
+  using box_qp_detail::invert_free;
+  // Most nodes of a solve have the unconstrained minimiser -H^{-1} g inside the box: it is then the
+  // box's minimiser too, found with one factorisation and no search (H positive definite).
+  if (cholesky_inverse<N>(H, out.free_inverse)) {
+    const Vector newton = -(out.free_inverse * g);
+    if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
+      out.x = newton;
+      out.free = Vector::Ones();
+      out.iterations = 1;
+      out.status = BoxQpStatus::kConverged;
+      return;
+    }
+  }
+  const auto objective = [&](const Vector& v) { return v.dot(g) + 0.5 * v.dot(H * v); };
+  Vector x = x0.cwiseMax(lower).cwiseMin(upper);
+  double value = objective(x);
+  double old_value = value;
+  Vector factored_free = Vector::Constant(-1.0);  // no factor yet
+  out.status = BoxQpStatus::kIterationLimit;
+  out.iterations = 0;
+
+  for (int iter = 0; iter < settings.max_iterations; ++iter) {
+    if (iter > 0 && old_value - value < settings.min_relative_improvement * std::abs(old_value)) {
+      out.status = BoxQpStatus::kConverged;
+      break;
+    }
+    old_value = value;
+    const Vector grad = g + H * x;
+    const Vector f = free_mask<N>(x, grad, lower, upper);
+    if (f.isZero(0.0)) {
+      out.status = BoxQpStatus::kConverged;
+      break;
+    }
+    if (f != factored_free) {
+      if (!invert_free<N>(H, f, out.free_inverse)) {
+        out.status = BoxQpStatus::kNotPositiveDefinite;
+        out.x = x;
+        return;
+      }
+      factored_free = f;
+    }
+    if (grad.cwiseProduct(f).norm() < settings.min_gradient) {
+      out.status = BoxQpStatus::kConverged;
+      break;
+    }
+    // Newton step on the free dimensions with the clamped ones held at their bounds.
+    const Vector x_clamped = x.cwiseProduct(Vector::Ones() - f);
+    const Vector g_clamped = g + H * x_clamped;
+    const Vector search = -out.free_inverse * g_clamped - x.cwiseProduct(f);
+    const double sdotg = search.dot(grad);
+    if (sdotg >= 0.0) {  // no descent left along the free dimensions: numerically at the optimum
+      out.status = BoxQpStatus::kConverged;
+      break;
+    }
+    double step = 1.0;
+    Vector candidate = (x + step * search).cwiseMax(lower).cwiseMin(upper);
+    double candidate_value = objective(candidate);
+    bool found = true;
+    while ((candidate_value - value) / (step * sdotg) < settings.armijo) {
+      step *= settings.step_decrease;
+      if (step < settings.min_step) {
+        found = false;
+        break;
+      }
+      candidate = (x + step * search).cwiseMax(lower).cwiseMin(upper);
+      candidate_value = objective(candidate);
+    }
+    if (!found) {
+      out.status = BoxQpStatus::kLineSearchFailed;
+      break;
+    }
+    x = candidate;
+    value = candidate_value;
+    ++out.iterations;
+  }
+
+  out.x = x;
+  // The feedback gain needs the inverse on the free set of the final point.
+  const Vector f = free_mask<N>(x, g + H * x, lower, upper);
+  out.free = f;
+  if (f != factored_free && !invert_free<N>(H, f, out.free_inverse)) out.status = BoxQpStatus::kNotPositiveDefinite;
+}
 
 }  // namespace bc

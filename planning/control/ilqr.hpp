@@ -1,35 +1,37 @@
 #pragma once
-// Control-limited iLQR for the robot (docs/method.md).
+// Control-limited iLQR over any problem (problem.hpp): a dynamics model with its state and control
+// sizes fixed at compile time, and a cost made of terms (docs/method.md).
 //
-// Problem: from x(0) over N ticks (shrinking horizon: N = T - t), minimise the RobotCost
-// (planning/control/robot_cost.hpp) subject to x(t+1) = A x(t) + B u(t), A = [I, dt I; 0, I],
-// B = [dt^2 I; dt I], and -u_max <= u(t) <= u_max per axis (robot_control_limit()).
+// Problem: from x(0) over N ticks, minimise J = sum_{t<N} l(t, x_t, u_t) + l_N(x_N) subject to
+// x(t+1) = f(x(t), u(t)) and lower <= u(t) <= upper per axis.
 //
 // Solver: iLQR (Li and Todorov 2004) with the control limits inside the backward pass, as in
 // control-limited DDP (Tassa, Mansard and Todorov, ICRA 2014): at each node the box-QP
-//   min_du 0.5 du^T Quu du + Qu^T du   s.t.  -u_max - u <= du <= u_max - u
+//   min_du 0.5 du^T Quu du + Qu^T du   s.t.  lower - u <= du <= upper - u
 // is solved by projected Newton (box_qp.hpp) and the feedback gain acts on the free dimensions only
 // (the clamped rows of K are zero). Levenberg-Marquardt regularisation Quu + mu I, raised when a
 // backward pass or a line search fails and lowered after a success; a backtracking line search on
-// alpha = 1, 1/2, 1/4, ... that accepts when actual / expected improvement exceeds c.
-// The structure of A and B is used throughout: B = A [0; dt I], so B^T V B, B^T V A and A^T V A are
-// sums of scaled 4x4 blocks of V, with no 8x8 products.
+// alpha = 1, 1/2, 1/4, ... that accepts when actual / expected improvement exceeds c. Warm start
+// from a given guess (e.g. the previous plan after shift_plan); multi-start from guesses the caller
+// supplies, keeping the cheapest.
 //
 // All buffers are sized for max_horizon in the constructor: a solve allocates nothing.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "planning/control/box_qp.hpp"
-#include "planning/control/robot_cost.hpp"
-#include "planning/model/robot_model.hpp"
-#include "planning/model/types.hpp"
+#include "planning/control/problem.hpp"
+// The paper's robot's fast path must be seen wherever its solver is instantiated.
+#include "planning/control/double_integrator.hpp"
+#include "planning/model/differential_arm.hpp"
 
 namespace bc {
 
-using Mat48 = Eigen::Matrix<double, 4, 8>;
-
 struct IlqrSettings {
-  double dt = 0.1;                    // s per tick (the model's A and B)
-  RobotCostSettings cost;             // weights and margins of the cost
   BoxQpSettings box_qp;               // the per-node box-QP
   int max_iterations = 50;            // outer iterations (backward pass + line search) per solve
   // s of wall clock per solve; 0 (the default) disables. For real-time use, a safety valve well
@@ -72,8 +74,7 @@ struct IlqrResult {
   double expected_improvement = 0.0;  // of a full step from the returned plan, when last checked
   double regularization = 0.0;        // mu at the end
   double solve_time = 0.0;            // s, wall clock; solve_multistart: of all its solves
-  int start_index = 0;      // solve_multistart: which guess won: 0 the given one, 1 the straight
-                            // reach guess, 1 + i detour i = 1, 2, ... (offsets +d, -d, +2d, ...)
+  int start_index = 0;      // solve_multistart: which guess won: 0 the given one, 1 + i candidate i
 };
 
 // How shift_plan fills the ticks past the end of the previous plan (receding horizons only; a
@@ -83,103 +84,86 @@ enum class ShiftFill { kZero, kRepeatLast };
 // The previous tick's plan for this tick: drops the first control (already applied) and returns
 // `horizon` controls, padded per `fill` if the rest is shorter. Allocates nothing when
 // controls.capacity() >= horizon.
-void shift_plan(std::vector<Vec4>& controls, int horizon, ShiftFill fill = ShiftFill::kZero);
+template <class Control>
+void shift_plan(std::vector<Control>& controls, int horizon, ShiftFill fill = ShiftFill::kZero) {
+  if (!controls.empty()) controls.erase(controls.begin());
+  const Control pad = (fill == ShiftFill::kRepeatLast && !controls.empty()) ? controls.back() : Control::Zero();
+  controls.resize(static_cast<std::size_t>(std::max(horizon, 0)), pad);
+}
 
-// Settings of solve_multistart: besides the given guess, a straight reach guess and `detours`
-// sideways-detour reach guesses (reach_guess), each solved for at most candidate_iterations; the
-// cheapest is then solved to convergence.
-struct MultiStartSettings {
-  int candidate_iterations = 10;  // iteration cap of each candidate's short solve
-  bool straight = true;           // also try reach_guess with no detour
-  int detours = 2;                // 0..8: reach guesses with offsets +d, -d, +2d, -2d, ...
-  double detour_offset = 0.8;     // d, m: sideways distance of a detour at mid-horizon
-};
-
-// A cold-start guess that needs no solve: the minimum-energy controls (per axis, in closed form)
-// that bring the joints to rest and move the base, to rest, to where the end effector meets the
-// goal with the arm as it will then be, p_R = goal - (FK_E - p_R); with offset != 0 the base also
-// passes `offset` m to the left of the straight line (negative: right) at mid-horizon, a detour
-// around whatever stands on that line. Clamped to the robot's limits, so a short horizon may fall
-// short. Writes `horizon` controls into out (no allocation if its capacity suffices).
-void reach_guess(const RobotParams& robot, const Vec8& x0, const Vec2& goal, int horizon, double dt, double offset,
-                 std::vector<Vec4>& out);
-
-class IlqrSolver {
+template <class Dynamics>
+class Ilqr {
  public:
-  // world_size: the world rectangle [0, w] x [0, h], m. max_horizon: the longest horizon a solve
-  // may ask for, ticks; all buffers are sized for it here.
-  IlqrSolver(const RobotParams& robot, const std::vector<Rect>& obstacles, const Vec2& world_size,
-             const IlqrSettings& settings = IlqrSettings{}, int max_horizon = 80);
+  static constexpr int nx = Dynamics::kStates, nu = Dynamics::kControls;
+  using State = typename Dynamics::State;
+  using Control = typename Dynamics::Control;
+  using StateMatrix = typename Dynamics::StateMatrix;
+  using ControlMatrix = Eigen::Matrix<double, nu, nu>;
+  using Gain = Eigen::Matrix<double, nu, nx>;
 
-  // Plans `horizon` ticks (1..max_horizon) from x0 towards `goal` for the end effector at the last
-  // tick. initial_controls is the first guess (e.g. the previous plan after shift_plan): missing
+  // The problem is referenced, not copied: its cost's terms may change between solves (a new goal),
+  // and it must outlive the solver. max_horizon: the longest horizon a solve may ask for, ticks; all
+  // buffers are sized for it here.
+  Ilqr(const Problem<Dynamics>& problem, const IlqrSettings& settings = IlqrSettings{}, int max_horizon = 80);
+
+  // Plans `horizon` ticks (1..max_horizon) from x0. initial_controls is the first guess: missing
   // ticks are zero, extra ones ignored, all clamped to the limits first.
-  const IlqrResult& solve(const Vec8& x0, const Vec2& goal, int horizon, const std::vector<Vec4>& initial_controls);
+  const IlqrResult& solve(const State& x0, int horizon, const std::vector<Control>& initial_controls);
 
-  // As solve, but also tries reach and detour guesses (MultiStartSettings) and keeps the cheapest:
-  // the escape from the local minimum of the obstacle hinge where the base waits behind an obstacle
-  // that stands on the straight line to its goal. Up to 2 + detours short solves plus a final one.
-  const IlqrResult& solve_multistart(const Vec8& x0, const Vec2& goal, int horizon,
-                                     const std::vector<Vec4>& initial_controls,
-                                     const MultiStartSettings& multistart = MultiStartSettings{});
-
-  // A moving disc the base keeps clear of, such as the balloon on its predicted path: path[t] is its
-  // centre at tick t of the next solves (t = 0 is x0's tick; ticks past the path's end are free),
-  // penalised by disc_penalty(p_R(t), path[t], margin, weight) in the running and terminal costs.
-  // The base running into the balloon knocks it off the path the goal was predicted on.
-  // `arm_margin` > 0 keeps the colliding links that far from it too (arm_disc_penalty, same weight).
-  void set_moving_obstacle(const std::vector<Vec2>& path, double margin, double weight, double arm_margin = 0.0);
-  void clear_moving_obstacle() { avoid_.clear(); }
+  // As solve, but first also tries `candidates` further guesses, each solved for at most
+  // candidate_iterations: guess(i, out) writes guess i (0..candidates-1) as `horizon` controls into
+  // out (which has capacity for max_horizon). The cheapest of all is then solved to convergence.
+  template <class Guess>
+  const IlqrResult& solve_multistart(const State& x0, int horizon, const std::vector<Control>& initial_controls,
+                                     int candidates, int candidate_iterations, Guess&& guess);
 
   const IlqrResult& result() const { return result_; }
-  // The plan of the last solve: u(0..N-1), x(0..N), FK_E(x(1..N)).
-  const std::vector<Vec4>& controls() const { return u_; }
-  const std::vector<Vec8>& states() const { return x_; }
-  const std::vector<Vec2>& end_effector_path() const { return ee_; }
+  // The plan of the last solve: u(0..N-1), x(0..N).
+  const std::vector<Control>& controls() const { return u_; }
+  const std::vector<State>& states() const { return x_; }
   // The feedback law of the last backward pass: u = u(t) + k(t) + K(t) (x - x(t)). When the solve
   // stopped on its expected improvement that pass ran on the returned plan (k is then nearly
   // zero); otherwise on the plan before the last accepted step.
-  const std::vector<Mat48>& gains() const { return K_; }
-  const std::vector<Vec4>& feedforward() const { return k_; }
+  const std::vector<Gain>& gains() const { return K_; }
+  const std::vector<Control>& feedforward() const { return k_; }
   // J of the initial guess, then after each accepted step: non-increasing.
   const std::vector<double>& cost_history() const { return history_; }
 
-  const RobotCost& cost() const { return cost_; }
+  const Problem<Dynamics>& problem() const { return problem_; }
   const IlqrSettings& settings() const { return settings_; }
-  // The cap on outer iterations of the next solves (IlqrSettings::max_iterations): a planner may
-  // allow more on its short final plans, whose iterations are cheap.
+  // The cap on outer iterations of the next solves (IlqrSettings::max_iterations).
   void set_max_iterations(int max_iterations);
   int max_horizon() const { return max_horizon_; }
-  const Vec4& control_limit() const { return limit_; }
 
  private:
-  const IlqrResult& solve_capped(const Vec8& x0, const Vec2& goal, int horizon, const std::vector<Vec4>& initial,
+  const IlqrResult& solve_capped(const State& x0, int horizon, const std::vector<Control>& initial,
                                  int max_iterations);
-  double rollout(const Vec8& x0, const Vec2& goal);
-  bool backward_pass(const Vec2& goal, double mu, double& dV1, double& dV2);
-  double forward_pass(const Vec8& x0, const Vec2& goal, double alpha);
+  double rollout(const State& x0);
+  bool backward_pass(double mu, double& dV1, double& dV2);
+  double forward_pass(const State& x0, double alpha);
   void resize_buffers(int n);
 
+  const Problem<Dynamics>& problem_;
   IlqrSettings settings_;
-  RobotCost cost_;
   int max_horizon_;
-  Vec4 limit_;
   IlqrResult result_;
   // Nominal trajectory, candidate trajectory, the feedback law.
-  std::vector<Vec4> u_, u_new_, k_;
-  std::vector<Vec8> x_, x_new_;
-  std::vector<Mat48> K_;
-  std::vector<Vec2> ee_;
+  std::vector<Control> u_, u_new_, k_;
+  std::vector<State> x_, x_new_;
+  std::vector<Gain> K_;
   std::vector<double> history_;
-  // solve_multistart's scratch: the given guess, a detour guess, the best controls so far.
-  std::vector<Vec4> guess_, candidate_, best_u_;
-  BoxQpResult qp_;
-  // The moving obstacle (set_moving_obstacle).
-  double avoid_penalty(int t, const Vec8& x) const;
-  std::vector<Vec2> avoid_;
-  double avoid_margin_ = 0.0;
-  double avoid_weight_ = 0.0;
-  double avoid_arm_margin_ = 0.0;
+  // solve_multistart's scratch: the given guess, a candidate, the best controls so far.
+  std::vector<Control> guess_, candidate_, best_u_;
+  BoxQpResult<nu> qp_;
+  Expansion<Dynamics> q_;
 };
 
+}  // namespace bc
+
+#include "planning/control/ilqr_impl.hpp"
+
+namespace bc {
+// The shipped robots' solvers are compiled once, in ilqr.cpp.
+extern template class Ilqr<HolonomicArm>;
+extern template class Ilqr<DifferentialArm>;
 }  // namespace bc

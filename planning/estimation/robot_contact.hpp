@@ -7,6 +7,7 @@
 // the same remedy as ContactCovariance::kReflect, on a moving surface.
 #include <array>
 
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/model/robot_model.hpp"
 #include "planning/model/types.hpp"
 
@@ -25,6 +26,22 @@ struct RobotBodies {
   std::array<MovingCapsule, 3> parts;
 };
 RobotBodies robot_bodies(const RobotParams& robot, const Vec8& x, const Vec8& x_prev, double dt);
+inline RobotBodies robot_bodies(const HolonomicArm& robot, const Vec8& x, const Vec8& x_prev) {
+  return robot_bodies(robot.params(), x, x_prev, robot.dt());
+}
+// The same for any arm robot model (arm_robot.hpp).
+template <class Robot>
+RobotBodies robot_bodies(const Robot& robot, const typename Robot::State& x, const typename Robot::State& x_prev) {
+  const auto now = robot.arm_links(x), before = robot.arm_links(x_prev);
+  const double dt = robot.dt();
+  const double link_radius = 0.5 * kLinkWidth;
+  RobotBodies out;
+  const Vec2 vb = (now.base - before.base) / dt, ve = (now.elbow - before.elbow) / dt, vh = (now.hand - before.hand) / dt;
+  out.parts[0] = {now.base, now.base, vb, vb, robot.params().base_radius};
+  out.parts[1] = {now.base, now.elbow, vb, ve, link_radius};
+  out.parts[2] = {now.elbow, now.hand, ve, vh, link_radius};
+  return out;
+}
 
 struct RobotContactSettings {
   double velocity_inflation = 1.0;  // factor on the added velocity noise along the normal

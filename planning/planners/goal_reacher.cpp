@@ -8,18 +8,20 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   IlqrSettings s;
   s.max_solve_time = 0.0;
   // The plan is solved again every tick from the last one, so a few iterations a tick suffice: with
-  // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often (paper seeds
-  // 1-200: 100 % vs 98 %; gusty: 87.5 % vs 87.0 %), and with 7 another 25 % less for as many again
-  // (gusty seeds 1-500: ekf-pf 88.8 % vs 88.6 %, oracle 96.0 % vs 94.4 %), and with 5 (the last
-  // 20 ticks keep end_iterations) the median tick 22 % less for as many again (gusty seeds
-  // 30001-32000 and 40001-42000: ekf-pf 93.65 % vs 94.0 %, oracle 97.75 % vs 97.85 %; docs/method.md).
+  // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often, with 7 and
+  // then 5 (the last 20 ticks keep end_iterations) less again for as many catches (docs/method.md).
   s.max_iterations = 5;
+  return s;
+}
+
+ArmCostSettings GoalReacherSettings::default_cost_settings() {
+  ArmCostSettings s;
   // The observation noise is 20 % of the base's distance to the balloon, and at the catch that
   // distance is the arm's extension: a fully stretched arm (1 m) sees the balloon it catches with
   // sigma 0.2 m per axis, one held to 0.6 m with 0.12 m. The last second's estimate is what decides
   // a catch in gusts (docs/results.md).
-  s.cost.w_reach = 10.0;
-  s.cost.reach_max = 0.6;
+  s.w_reach = 10.0;
+  s.reach_max = 0.6;
   return s;
 }
 
@@ -31,41 +33,39 @@ MultiStartSettings GoalReacherSettings::default_multistart() {
   return m;
 }
 
-GoalReacher::GoalReacher(const GoalReacherSettings& settings) : settings_(settings) {}
+template <class Robot>
+GoalReacher<Robot>::GoalReacher(const GoalReacherSettings& settings) : settings_(settings) {}
 
-void GoalReacher::reset(const PlannerContext& context) {
+template <class Robot>
+void GoalReacher<Robot>::reset(const PlannerContext& context) {
   ticks_ = context.ticks;
-  dt_ = context.dt;
-  robot_ = context.robot;
-  IlqrSettings ilqr = settings_.ilqr;
-  ilqr.dt = context.dt;
-  solver_ = std::make_unique<IlqrSolver>(context.robot, context.map.obstacles, context.map.world_size, ilqr,
-                                         std::max(context.ticks, 1));
+  const int max_horizon = std::max(context.ticks, 1);
+  solver_.reset();
+  problem_.reset();
+  cost_.reset();
+  robot_ = Robot(context.robot, context.dt);
+  cost_ = std::make_unique<ArmCost<Robot>>(robot_, settings_.cost, context.map.obstacles, context.map.world_size,
+                                           max_horizon);
+  const Control limit = robot_.control_limit();
+  problem_ = std::make_unique<Problem<Robot>>(Problem<Robot>{robot_, cost_->cost(), -limit, limit});
+  solver_ = std::make_unique<Ilqr<Robot>>(*problem_, settings_.ilqr, max_horizon);
   balloon_margin_ = context.robot.base_radius + context.map.balloon_radius + settings_.balloon_clearance;
   arm_margin_ = settings_.arm_clearance < 0.0 ? 0.0 : context.map.balloon_radius + 0.5 * kLinkWidth + settings_.arm_clearance;
   plan_.clear();
-  plan_.reserve(static_cast<std::size_t>(std::max(context.ticks, 1)));
+  plan_.reserve(static_cast<std::size_t>(max_horizon));
   failures_ = 0;
 }
 
-void GoalReacher::brake_plan(const Vec8& x, int horizon) {
-  // Per axis the largest deceleration the limits allow, until the velocity is zero.
-  Vec4 v = x.tail<4>();
-  plan_.assign(static_cast<std::size_t>(horizon), Vec4::Zero());
-  for (Vec4& u : plan_) {
-    u = clamp_control(robot_, -v / dt_);
-    v += u * dt_;
-  }
-}
-
-Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debug,
-                      const std::vector<Vec2>* balloon_path) {
+template <class Robot>
+typename GoalReacher<Robot>::Control GoalReacher<Robot>::act(int tick, const State& x, const Vec2& goal,
+                                                             Belief& belief, const std::vector<Vec2>* balloon_path) {
   const int horizon = std::max(ticks_ - tick, 1);
   if (balloon_path && settings_.balloon_weight > 0.0) {
-    solver_->set_moving_obstacle(*balloon_path, balloon_margin_, settings_.balloon_weight, arm_margin_);
+    cost_->moving_disc().set(*balloon_path, balloon_margin_, settings_.balloon_weight, arm_margin_);
   } else {
-    solver_->clear_moving_obstacle();
+    cost_->moving_disc().clear();
   }
+  cost_->goal().set_goal(goal);
   // The previous plan started one tick ago: drop its first control.
   if (!plan_.empty()) shift_plan(plan_, horizon);
   const bool end = horizon <= settings_.end_ticks;
@@ -74,22 +74,32 @@ Vec4 GoalReacher::act(int tick, const Vec8& x, const Vec2& goal, PlanDebug& debu
   const bool restart = every > 0 && tick % every == 0;
   MultiStartSettings multistart = settings_.multistart;
   if (end) multistart.detours = settings_.end_detours;
-  const IlqrResult& r = restart ? solver_->solve_multistart(x, goal, horizon, plan_, multistart)
-                                : solver_->solve(x, goal, horizon, plan_);
-  debug.solver_iterations = r.iterations;
-  debug.solver_converged = r.converged;
-  debug.solver_failed = r.failed;
-  debug.plan_cost = r.cost;
+  const auto guess = [&](int i, std::vector<Control>& out) {
+    reach_guess(robot_, x, goal, horizon, multistart_offset(multistart, i), out);
+  };
+  const IlqrResult& r =
+      restart ? solver_->solve_multistart(x, horizon, plan_, multistart_candidates(multistart),
+                                          multistart.candidate_iterations, guess)
+              : solver_->solve(x, horizon, plan_);
+  belief.solver_iterations = r.iterations;
+  belief.solver_converged = r.converged;
+  belief.solver_failed = r.failed;
+  belief.plan_cost = r.cost;
+  belief.ee_path.clear();
   if (r.failed) {
     // Keep the previous plan (already shifted); with none, brake.
     ++failures_;
-    if (plan_.empty()) brake_plan(x, horizon);
+    if (plan_.empty()) brake_plan(robot_, x, horizon, plan_);
   } else {
     plan_.assign(solver_->controls().begin(), solver_->controls().end());
-    debug.ee_path.assign(solver_->end_effector_path().begin(), solver_->end_effector_path().end());
+    const std::vector<State>& states = solver_->states();
+    for (std::size_t t = 1; t < states.size(); ++t) belief.ee_path.push_back(robot_.end_effector(states[t]));
   }
-  debug.goal = goal;
+  belief.goal = goal;
   return plan_.front();
 }
+
+template class GoalReacher<HolonomicArm>;
+template class GoalReacher<DifferentialArm>;
 
 }  // namespace bc

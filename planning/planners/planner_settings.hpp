@@ -8,7 +8,6 @@
 
 #include "planning/estimation/ekf.hpp"
 #include "planning/planners/goal_reacher.hpp"
-#include "planning/planners/planner.hpp"
 
 namespace bc {
 
@@ -52,9 +51,5 @@ struct SettingOverride {
 // setting and what was expected, for an unknown name, a name given twice, a value out of range or
 // a fraction for a whole number.
 PlannerSettings planner_settings(const std::vector<SettingOverride>& overrides);
-
-// The planner of that name built from `settings` (make_planner(name) uses the defaults); throws
-// std::invalid_argument listing the known names if unknown.
-std::unique_ptr<Planner> make_planner(const std::string& name, const PlannerSettings& settings);
 
 }  // namespace bc

@@ -8,92 +8,114 @@
 #include <limits>
 #include <stdexcept>
 
+#include "planning/control/reach_guess.hpp"
 #include "planning/estimation/ekf.hpp"
 #include "planning/estimation/goal_predictor.hpp"
+#include "planning/planners/fault_injection.hpp"
 #include "planning/planners/goal_reacher.hpp"
-#include "planning/planners/planner.hpp"
-#include "planning/planners/planner_settings.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 namespace {
 
 int ticks_left(const PlannerContext& c, int tick) { return c.ticks - tick; }
 
-// PlannerFaults::nan_goal: what a diverged predictor would hand the solver.
-Vec2 faulty_goal(const PlannerInput& in, const Vec2& goal) {
-  return in.faults.nan_goal ? Vec2::Constant(std::numeric_limits<double>::quiet_NaN()) : goal;
-}
-
-class NaivePlanner final : public Planner {
+// What the shipped planners share: the context, checked once; the GoalReacher; the command's
+// guarantee (finite, within the limits); the faults a test may inject (FaultTarget).
+template <class Robot>
+class ArmPlanner : public Planner<Robot>, public FaultTarget {
  public:
-  explicit NaivePlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
-  std::string name() const override { return "naive"; }
+  using typename Planner<Robot>::State;
+  using typename Planner<Robot>::Control;
+  explicit ArmPlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
+
   void reset(const PlannerContext& context) override {
+    check_context(context, Robot::kDrive);
     context_ = context;
     reacher_.reset(context);
-    has_goal_ = false;
+    nan_goal_ = false;
+    reset_estimator();
   }
-  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
-    if (in.observation.head<2>().allFinite()) {
-      goal_ = in.observation.head<2>();
+
+  const PlanResult<Robot>& plan(const PlannerInput<Robot>& in) override {
+    result_.belief.clear();
+    Control u = step(in, result_.belief);
+    // The promise of Planner::plan: a command that is not finite (a state or goal gone bad in a way
+    // no check caught) becomes braking from the state, or nothing if even that is not finite.
+    if (!u.allFinite()) {
+      result_.belief.fallback = true;
+      u = Control::Zero();
+      if (in.robot.allFinite()) {
+        brake_plan(reacher_.robot(), in.robot, 1, brake_);
+        if (brake_.front().allFinite()) u = brake_.front();
+      }
+    }
+    result_.command = reacher_.robot().clamp(u);
+    return result_;
+  }
+
+  void corrupt_covariance() override {}
+  void corrupt_next_goal() override { nan_goal_ = true; }
+
+ protected:
+  virtual void reset_estimator() {}
+  // The command of this tick, with the belief filled.
+  virtual Control step(const PlannerInput<Robot>& in, Belief& belief) = 0;
+
+  // The goal handed to the solver: NaN once after corrupt_next_goal.
+  Vec2 solver_goal(const Vec2& goal) {
+    if (!nan_goal_) return goal;
+    nan_goal_ = false;
+    return Vec2::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+
+  PlannerContext context_;
+  GoalReacher<Robot> reacher_;
+
+ private:
+  PlanResult<Robot> result_;
+  std::vector<Control> brake_;
+  bool nan_goal_ = false;
+};
+
+template <class Robot>
+class NaivePlanner final : public ArmPlanner<Robot> {
+ public:
+  using typename ArmPlanner<Robot>::Control;
+  using ArmPlanner<Robot>::ArmPlanner;
+  std::string name() const override { return "naive"; }
+
+ protected:
+  void reset_estimator() override { has_goal_ = false; }
+  Control step(const PlannerInput<Robot>& in, Belief& belief) override {
+    const Vec4& o = in.observation;
+    if (o.head<2>().allFinite()) {
+      goal_ = o.head<2>();
       has_goal_ = true;
     } else {
-      debug.observation_rejected = true;
+      belief.observation_rejected = true;
     }
     // Before any usable observation, hold the end effector where it is.
-    if (!has_goal_) goal_ = end_effector(context_.robot, in.robot);
-    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal_), debug);
+    if (!has_goal_) goal_ = this->reacher_.robot().end_effector(in.robot);
+    return this->reacher_.act(in.tick, in.robot, this->solver_goal(goal_), belief);
   }
 
  private:
-  PlannerContext context_;
-  GoalReacher reacher_;
   Vec2 goal_ = Vec2::Zero();
   bool has_goal_ = false;
 };
 
 // The filter part of ekf and ekf-pf.
-class FilteringPlanner : public Planner {
+template <class Robot>
+class FilteringPlanner : public ArmPlanner<Robot> {
  public:
-  explicit FilteringPlanner(const PlannerSettings& s) : filter_settings_(s.filter), reacher_(s.reacher) {}
-  void reset(const PlannerContext& context) override {
-    context_ = context;
-    EkfSettings s = filter_settings_;
-    s.turbulence = context.turbulence;
-    s.observation_noise = context.observation_noise;
-    s.phi_noise = context.phi_noise;
-    ekf_ = BalloonEkf(BalloonModel(context.wind, context.map, context.dt), s);
-    ekf_.reset(context.phi_told);
-    has_previous_ = false;
-    reacher_.reset(context);
-    reset_goal();
-  }
-  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
-    if (in.faults.indefinite_covariance) make_covariance_indefinite();
-    const int repairs_before = ekf_.stats().kalman.repairs;
-    // The robot's bodies moved from last tick's state to this one's during the step just taken.
-    const RobotBodies bodies = robot_bodies(context_.robot, in.robot, has_previous_ ? previous_ : in.robot, context_.dt);
-    previous_ = in.robot;
-    has_previous_ = true;
-    const UpdateResult r = ekf_.step(in.observation, in.robot.head<2>(), bodies);
-    debug.covariance_repairs = ekf_.stats().kalman.repairs - repairs_before;
-    debug.nis = r.nis;
-    debug.observation_rejected = !r.accepted();
-    Vec2 goal = end_effector(context_.robot, in.robot);
-    if (ekf_.initialized()) {
-      debug.has_estimate = true;
-      debug.estimate = ekf_.z();
-      debug.cov = ekf_.Sigma();
-      goal = choose_goal(in.tick, debug);
-    }
-    const std::vector<Vec2>* avoid = avoid_path_;
-    avoid_path_ = nullptr;
-    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal), debug, avoid);
-  }
+  using typename ArmPlanner<Robot>::State;
+  using typename ArmPlanner<Robot>::Control;
+  explicit FilteringPlanner(const PlannerSettings& s) : ArmPlanner<Robot>(s), filter_settings_(s.filter) {}
 
-  // PlannerFaults::indefinite_covariance: a position correlation of 2 (|rho| <= 1 for any
-  // covariance), as rounding could leave it; the filter's next step must repair it.
-  void make_covariance_indefinite() {
+  // A position correlation of 2 (|rho| <= 1 for any covariance), as rounding could leave it; the
+  // filter's next step must repair it.
+  void corrupt_covariance() override {
     if (!ekf_.initialized()) return;
     auto corrupt = [](auto& filter) {
       auto P = filter.P();
@@ -108,53 +130,88 @@ class FilteringPlanner : public Planner {
   }
 
  protected:
-  virtual void reset_goal() {}
-  // The goal from the filter's belief (debug holds the estimate and covariance).
-  virtual Vec2 choose_goal(int tick, PlanDebug& debug) = 0;
+  void reset_estimator() override {
+    const PlannerContext& c = this->context_;
+    EkfSettings s = filter_settings_;
+    s.turbulence = c.turbulence;
+    s.observation_noise = c.observation_noise;
+    s.phi_noise = c.phi_noise;
+    ekf_ = BalloonEkf(BalloonModel(c.wind, c.map, c.dt), s);
+    ekf_.reset(c.phi_told);
+    has_previous_ = false;
+    reset_goal();
+  }
+  Control step(const PlannerInput<Robot>& in, Belief& belief) override {
+    const Robot& robot = this->reacher_.robot();
+    const int repairs_before = ekf_.stats().kalman.repairs;
+    // The robot's bodies moved from last tick's state to this one's during the step just taken.
+    const RobotBodies bodies = robot_bodies(robot, in.robot, has_previous_ ? previous_ : in.robot);
+    previous_ = in.robot;
+    has_previous_ = true;
+    const UpdateResult r = ekf_.step(in.observation, robot.base(in.robot), bodies);
+    belief.covariance_repairs = ekf_.stats().kalman.repairs - repairs_before;
+    belief.nis = r.nis;
+    belief.observation_rejected = !r.accepted();
+    Vec2 goal = robot.end_effector(in.robot);
+    const std::vector<Vec2>* avoid = nullptr;
+    if (ekf_.initialized()) {
+      belief.has_estimate = true;
+      belief.estimate = ekf_.z();
+      belief.cov = ekf_.Sigma();
+      goal = choose_goal(in.tick, belief, avoid);
+    }
+    return this->reacher_.act(in.tick, in.robot, this->solver_goal(goal), belief, avoid);
+  }
 
-  PlannerContext context_;
+  virtual void reset_goal() {}
+  // The goal from the filter's belief (belief holds the estimate and covariance); `avoid` may be set
+  // to the balloon's predicted path for the robot to keep clear of.
+  virtual Vec2 choose_goal(int tick, Belief& belief, const std::vector<Vec2>*& avoid) = 0;
+
   EkfSettings filter_settings_;  // but for the scene's noises, set at reset
   BalloonEkf ekf_;
-  GoalReacher reacher_;
-  const std::vector<Vec2>* avoid_path_ = nullptr;  // set by choose_goal for this tick, if it predicts one
-  Vec8 previous_ = Vec8::Zero();  // the robot's state at the last tick, for its bodies' velocities
+  State previous_ = State::Zero();  // the robot's state at the last tick, for its bodies' velocities
   bool has_previous_ = false;
 };
 
-class EkfPlanner final : public FilteringPlanner {
+template <class Robot>
+class EkfPlanner final : public FilteringPlanner<Robot> {
  public:
-  explicit EkfPlanner(const PlannerSettings& s) : FilteringPlanner(s) {}
+  using FilteringPlanner<Robot>::FilteringPlanner;
   std::string name() const override { return "ekf"; }
 
  protected:
-  Vec2 choose_goal(int, PlanDebug& debug) override { return debug.estimate.head<2>(); }
+  Vec2 choose_goal(int, Belief& belief, const std::vector<Vec2>*&) override { return belief.estimate.head<2>(); }
 };
 
-class EkfPfPlanner final : public FilteringPlanner {
+template <class Robot>
+class EkfPfPlanner final : public FilteringPlanner<Robot> {
  public:
-  explicit EkfPfPlanner(const PlannerSettings& s) : FilteringPlanner(s), particles_(s.particles) {}
+  explicit EkfPfPlanner(const PlannerSettings& s) : FilteringPlanner<Robot>(s), particles_(s.particles) {}
   std::string name() const override { return "ekf-pf"; }
 
  protected:
   void reset_goal() override {
-    model_ = BalloonModel(context_.wind, context_.map, context_.dt);
-    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{particles_}, context_.seed);
-    path_.reserve(static_cast<std::size_t>(context_.ticks) + 1);
+    const PlannerContext& c = this->context_;
+    model_ = BalloonModel(c.wind, c.map, c.dt);
+    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{particles_}, c.seed);
+    path_.reserve(static_cast<std::size_t>(c.ticks) + 1);
   }
-  Vec2 choose_goal(int tick, PlanDebug& debug) override {
-    const GoalPrediction& g =
-        predictor_->predict_joint(ekf_.mean5(), ekf_.cov5(), ticks_left(context_, tick));
-    debug.goal_cov = g.cov;
-    debug.particles.assign(g.points.begin(), g.points.end());
-    // The path the base keeps clear of: the estimate's mean rolled through the model.
+  Vec2 choose_goal(int tick, Belief& belief, const std::vector<Vec2>*& avoid) override {
+    const BalloonEkf& ekf = this->ekf_;
+    const int left = ticks_left(this->context_, tick);
+    const GoalPrediction& g = predictor_->predict_joint(ekf.mean5(), ekf.cov5(), left);
+    belief.goal_cov = g.cov;
+    belief.particles.assign(g.points.begin(), g.points.end());
+    // The path the robot keeps clear of: the estimate's mean rolled through the model.
     path_.clear();
-    Vec4 z = ekf_.z();
+    Vec4 z = ekf.z();
     path_.push_back(z.head<2>());
-    for (int k = 0; k < ticks_left(context_, tick); ++k) {
-      z = model_.step(z, ekf_.phi());
+    for (int k = 0; k < left; ++k) {
+      z = model_.step(z, ekf.phi());
       path_.push_back(z.head<2>());
     }
-    avoid_path_ = &path_;
+    avoid = &path_;
     return g.mean;
   }
 
@@ -165,45 +222,56 @@ class EkfPfPlanner final : public FilteringPlanner {
   std::vector<Vec2> path_;
 };
 
-class OraclePlanner final : public Planner {
+template <class Robot>
+class OraclePlanner final : public ArmPlanner<Robot> {
  public:
-  explicit OraclePlanner(const PlannerSettings& s) : reacher_(s.reacher) {}
+  using typename ArmPlanner<Robot>::Control;
+  using ArmPlanner<Robot>::ArmPlanner;
   std::string name() const override { return "oracle"; }
   bool needs_truth() const override { return true; }
-  void reset(const PlannerContext& context) override {
-    if (!context.rollout) throw std::invalid_argument("oracle: the context has no engine rollout");
-    context_ = context;
-    reacher_.reset(context);
+
+ protected:
+  void reset_estimator() override {
+    if (!this->context_.rollout) throw PlannerContextError("oracle: the context has no rollout (PlannerContext::rollout)");
   }
-  Vec4 plan(const PlannerInput& in, PlanDebug& debug) override {
-    if (!in.truth) throw std::logic_error("oracle: the loop gave no true state");
-    const Vec2 goal = context_.rollout(*in.truth, ticks_left(context_, in.tick), &path_).head<2>();
-    return reacher_.act(in.tick, in.robot, faulty_goal(in, goal), debug, &path_);
+  Control step(const PlannerInput<Robot>& in, Belief& belief) override {
+    if (!in.truth) throw std::logic_error("oracle: the loop gave no true state (PlannerInput::truth)");
+    const Vec4 z = this->context_.rollout(*in.truth, ticks_left(this->context_, in.tick), &path_);
+    const Vec2 goal = z.head<2>();
+    return this->reacher_.act(in.tick, in.robot, this->solver_goal(goal), belief, &path_);
   }
 
  private:
-  PlannerContext context_;
-  GoalReacher reacher_;
   std::vector<Vec2> path_;  // the true balloon's future, ticks t..T
 };
 
-}  // namespace
-
-const std::vector<std::string>& planner_names() {
-  static const std::vector<std::string> names = {"naive", "ekf", "ekf-pf", "oracle"};
-  return names;
+template <class Robot, template <class> class P>
+PlannerEntry<Robot> entry(const char* name, const char* description) {
+  return {name, description, [](const PlannerSettings& s) -> std::unique_ptr<Planner<Robot>> {
+            return std::make_unique<P<Robot>>(s);
+          }};
 }
 
-std::unique_ptr<Planner> make_planner(const std::string& name) { return make_planner(name, PlannerSettings{}); }
+}  // namespace
 
-std::unique_ptr<Planner> make_planner(const std::string& name, const PlannerSettings& settings) {
-  if (name == "naive") return std::make_unique<NaivePlanner>(settings);
-  if (name == "ekf") return std::make_unique<EkfPlanner>(settings);
-  if (name == "ekf-pf") return std::make_unique<EkfPfPlanner>(settings);
-  if (name == "oracle") return std::make_unique<OraclePlanner>(settings);
-  std::string known;
-  for (const std::string& n : planner_names()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown planner '" + name + "' (expected one of: " + known + ")");
+template <class Robot>
+const PlannerRegistry<Robot>& builtin_planners() {
+  static const PlannerRegistry<Robot> registry({
+      entry<Robot, NaivePlanner>("naive", "plans to the raw observation's position now (the paper's baseline)"),
+      entry<Robot, EkfPlanner>("ekf", "plans to the EKF's estimate now (filtering without prediction)"),
+      entry<Robot, EkfPfPlanner>("ekf-pf",
+                                 "plans to the particle predictor's mean at T from the EKF's belief (the paper's method)"),
+      entry<Robot, OraclePlanner>("oracle", "plans to the true balloon at T from the engine's rollout (the upper bound)"),
+  });
+  return registry;
+}
+
+template const PlannerRegistry<HolonomicArm>& builtin_planners<HolonomicArm>();
+template const PlannerRegistry<DifferentialArm>& builtin_planners<DifferentialArm>();
+
+const std::vector<std::string>& planner_names() {
+  static const std::vector<std::string> names = builtin_planners<HolonomicArm>().names();
+  return names;
 }
 
 }  // namespace bc
