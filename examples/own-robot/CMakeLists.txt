@@ -1,5 +1,6 @@
-# A robot loop of your own around balloon-catch's planning libraries (docs/library.md). It needs
-# Eigen and the libraries, nothing else of balloon-catch (no Box2D, OpenCV or yaml-cpp). Two ways in:
+# A robot of your own, with its own planner and loop, on balloon-catch's planning libraries
+# (docs/library.md, "Your own robot"). It needs Eigen and two of the libraries (the filter and
+# predictor, the solver), nothing else of balloon-catch (no Box2D, OpenCV or yaml-cpp). Two ways in:
 #   installed:  cmake -S . -B build -DCMAKE_PREFIX_PATH=<where planning was installed>
 #   from source: cmake -S . -B build -DBC_PLANNING_SOURCE=<the planning/ folder>
 cmake_minimum_required(VERSION 3.22)
@@ -14,4 +15,4 @@ endif()
 
 add_executable(own_robot main.cpp)
 target_compile_features(own_robot PRIVATE cxx_std_17)
-target_link_libraries(own_robot PRIVATE bc::planners)
+target_link_libraries(own_robot PRIVATE bc::estimation bc::control)

@@ -2,7 +2,9 @@
 #   1. install this build's planning libraries and their package into a fresh prefix;
 #   2. configure examples/own-robot against it (find_package(bc_planning)), warnings as errors, and
 #      build it, which compiles the installed headers with someone else's flags;
-#   3. run it: ekf-pf must catch the balloon, and an unknown planner must fail with exit 2;
+#   3. run it: its derivatives must agree with their finite differences (--check); ekf-pf must catch
+#      the balloon on seed 1, which is no lucky seed (ekf-pf caught on 49 of seeds 1-50, naive on 2;
+#      docs/library.md); naive must run; an unknown planner must fail with exit 2;
 #   4. configure it from source instead (add_subdirectory of planning/), to check that route's CMake.
 # Inputs: -DBUILD_DIR (this build), -DSOURCE_DIR (the repository), -DWORK_DIR (scratch, emptied).
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR)
@@ -32,10 +34,19 @@ run("configure (installed)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/instal
 run("build (installed)" ${CMAKE_COMMAND} --build ${WORK_DIR}/installed)
 
 set(exe ${WORK_DIR}/installed/own_robot)
+run("own_robot --check" ${exe} --check)
+if(NOT out MATCHES "\nderivatives agree\n$")
+  message(FATAL_ERROR "own_robot --check: expected the derivatives to agree, printed: ${out}")
+endif()
+run("own_robot naive 1" ${exe} naive 1)
+if(NOT out MATCHES "^naive: final distance [0-9]+\\.[0-9][0-9][0-9] m, (caught|missed)\n$")
+  message(FATAL_ERROR "own_robot naive 1: expected its final distance, printed: ${out}")
+endif()
 run("own_robot ekf-pf 1" ${exe} ekf-pf 1)
 if(NOT out MATCHES "^ekf-pf: final distance 0\\.[0-2][0-9][0-9] m, caught\n$")
   message(FATAL_ERROR "own_robot ekf-pf 1: expected a catch within 0.3 m, printed: ${out}")
 endif()
+set(caught "${out}")
 execute_process(COMMAND ${exe} magic RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown planner 'magic'")
   message(FATAL_ERROR "own_robot magic: expected exit 2 and the unknown planner named, got ${rc}: ${err}")
@@ -43,4 +54,4 @@ endif()
 
 run("configure (from source)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/source
   -DCMAKE_BUILD_TYPE=Release -DBC_PLANNING_SOURCE=${SOURCE_DIR}/planning)
-message(STATUS "the installed package built own_robot, which printed: ${out}")
+message(STATUS "the installed package built own_robot, which printed: ${caught}")
