@@ -7,6 +7,7 @@
 
 #include "planning/model/balloon_map.hpp"
 #include "planning/model/robot_model.hpp"
+#include "planning/model/sensor.hpp"
 #include "planning/model/types.hpp"
 #include "planning/model/wind_field.hpp"
 
@@ -52,6 +53,7 @@ struct Scene {
   RobotParams robot;
   BalloonSpec balloon;
   double observation_noise = 0.2;  // sigma = noise * |p_base - p_balloon|
+  Measurement measures = Measurement::kState;  // what the sensor observes of the balloon
   double catch_radius = 0.3;       // m
   ContactMatrix contacts;
 

@@ -38,6 +38,10 @@ Scene parse_scene(const std::string& text, const std::string& source_name);
 
 // The fully resolved scene in the same schema (every key written, numbers in their shortest
 // round-trip form), so that parse_scene(scene_to_yaml(s), ...) equals s in every field but source.
+// Two exceptions keep the scenes written before those keys existed byte for byte: a differential
+// base's keys (robot.drive, robot.heading, robot.max_turn_accel) are written for a differential
+// base only (a holonomic robot's heading and max_turn_accel do not apply and do not round-trip),
+// and observation.measures only when it is not `state`.
 std::string scene_to_yaml(const Scene& scene);
 
 // The name of `known` nearest to `got`, if it is a near miss: within a third of its letters (at

@@ -202,14 +202,20 @@ class SceneReader {
     RobotParams& robot = s_.robot;
     Pos base_pos;
     if (const Entry* section = top_.find("robot")) {
-      const Entries r = r_.entries(section->value, section->pos, "robot",
-                                   {"base", "joints", "base_radius", "links", "max_base_accel",
-                                    "max_joint_accel", "gripper"},
-                                   "a mapping of robot keys");
+      const Entries r =
+          r_.entries(section->value, section->pos, "robot",
+                     {"drive", "base", "heading", "joints", "base_radius", "links",
+                      "max_base_accel", "max_turn_accel", "max_joint_accel", "gripper"},
+                     "a mapping of robot keys");
+      const Entry* drive = r.find("drive");
+      if (drive) robot.drive = enum_value(r_, *drive, "drive", kDriveNames);
+      const bool differential = robot.drive == Drive::kDifferential;
       if (const Entry* e = r.find("base")) {
         robot.base = r_.vec<2>(*e, "[x, y]", Range::kAny, "m");
         base_pos = e->pos;
       }
+      if (const Entry* e = differential_key(r, drive, "heading", "a heading"))
+        robot.heading = r_.number(*e, Range::kOneTurn, "rad");
       if (const Entry* e = r.find("joints"))
         robot.joints = r_.vec<2>(*e, "[theta1, theta2]", Range::kAny, "rad");
       if (const Entry* e = r.find("base_radius"))
@@ -220,7 +226,10 @@ class SceneReader {
         links_pos = e->pos;
       }
       if (const Entry* e = r.find("max_base_accel"))
-        robot.max_base_accel = r_.number(*e, Range::kPositive, "m/s^2 per axis");
+        robot.max_base_accel = r_.number(*e, Range::kPositive,
+                                         differential ? "m/s^2 forward" : "m/s^2 per axis");
+      if (const Entry* e = differential_key(r, drive, "max_turn_accel", "a turning limit"))
+        robot.max_turn_accel = r_.number(*e, Range::kPositive, "rad/s^2");
       if (const Entry* e = r.find("max_joint_accel"))
         robot.max_joint_accel = r_.number(*e, Range::kPositive, "rad/s^2 per joint");
       const Entry* gripper = r.find("gripper");
@@ -250,6 +259,20 @@ class SceneReader {
                     std::to_string(obstacle_pos_[i].line) +
                     " (expected a base clear of every obstacle)");
     }
+  }
+
+  // The entry `key` of a robot whose drive must be differential for it (a holonomic base has no
+  // heading and does not turn: a key that would be ignored is refused instead); null if absent.
+  // drive is the robot's `drive` entry, null when the drive is the default.
+  const Entry* differential_key(const Entries& robot, const Entry* drive, const char* key,
+                                const char* what) const {
+    const Entry* e = robot.find(key);
+    if (e != nullptr && s_.robot.drive != Drive::kDifferential)
+      r_.fail(e->key_pos, e->field,
+              std::string("only a differential base has ") + what + ", and this robot's drive is " +
+                  (drive ? "holonomic" : "holonomic by default") +
+                  " (expected drive: differential, or no " + key + " key)");
+    return e;
   }
 
   void read_balloon() {
@@ -306,10 +329,12 @@ class SceneReader {
 
   void read_observation() {
     if (const Entry* section = top_.find("observation")) {
-      const Entries o =
-          r_.entries(section->value, section->pos, "observation", {"noise"}, "a mapping {noise}");
+      const Entries o = r_.entries(section->value, section->pos, "observation",
+                                   {"noise", "measures"}, "a mapping {noise, measures}");
       if (const Entry* e = o.find("noise"))
         s_.observation_noise = r_.number(*e, Range::kNonNegative, "std. dev. per m of distance");
+      if (const Entry* e = o.find("measures"))
+        s_.measures = enum_value(r_, *e, "measurement", kMeasurementNames);
     }
   }
 

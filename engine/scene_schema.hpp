@@ -25,6 +25,16 @@ inline constexpr EnumName<FrictionLaw> kFrictionLawNames[] = {
     {"quadratic", FrictionLaw::kQuadratic},
 };
 
+inline constexpr EnumName<Drive> kDriveNames[] = {
+    {"holonomic", Drive::kHolonomic},
+    {"differential", Drive::kDifferential},
+};
+
+inline constexpr EnumName<Measurement> kMeasurementNames[] = {
+    {"state", Measurement::kState},
+    {"position", Measurement::kPosition},
+};
+
 // The word for `value` in `table` (the first word if it has none).
 template <typename E, std::size_t N>
 const char* name_of(const EnumName<E> (&table)[N], E value) {

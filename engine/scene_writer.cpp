@@ -1,5 +1,5 @@
 // scene_to_yaml (engine/scene_loader.hpp): a Scene written back in the schema of
-// docs/scene-format.md, every key spelt out.
+// docs/scene-format.md, every key that applies spelt out.
 #include <cmath>
 #include <charconv>
 #include <cstdio>
@@ -68,12 +68,18 @@ std::string scene_to_yaml(const Scene& s) {
     for (const Rect& r : s.obstacles)
       o << "  - {center: " << fmt(r.center) << ", size: " << fmt(r.size) << "}\n";
   }
+  // A differential base's keys only for a differential base (the loader refuses them otherwise),
+  // so that a holonomic scene is written as before they existed.
+  const bool differential = s.robot.drive == Drive::kDifferential;
   o << "robot:\n";
+  if (differential) o << "  drive: " << name_of(kDriveNames, s.robot.drive) << "\n";
   o << "  base: " << fmt(s.robot.base) << "\n";
+  if (differential) o << "  heading: " << fmt(s.robot.heading) << "\n";
   o << "  joints: " << fmt(s.robot.joints) << "\n";
   o << "  base_radius: " << fmt(s.robot.base_radius) << "\n";
   o << "  links: " << fmt(s.robot.links) << "\n";
   o << "  max_base_accel: " << fmt(s.robot.max_base_accel) << "\n";
+  if (differential) o << "  max_turn_accel: " << fmt(s.robot.max_turn_accel) << "\n";
   o << "  max_joint_accel: " << fmt(s.robot.max_joint_accel) << "\n";
   o << "  gripper: " << fmt(s.robot.gripper) << "\n";
   o << "balloon:\n";
@@ -86,7 +92,11 @@ std::string scene_to_yaml(const Scene& s) {
     o << "  start: random\n";
   }
   o << "  restitution: " << fmt(s.balloon.restitution) << "\n";
-  o << "observation: {noise: " << fmt(s.observation_noise) << "}\n";
+  o << "observation: {noise: " << fmt(s.observation_noise);
+  // Only when not the default, likewise.
+  if (s.measures != Measurement::kState)
+    o << ", measures: " << name_of(kMeasurementNames, s.measures);
+  o << "}\n";
   o << "catch_radius: " << fmt(s.catch_radius) << "\n";
   const ContactMatrix& c = s.contacts;
   o << "contacts:\n";

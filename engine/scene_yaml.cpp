@@ -112,6 +112,8 @@ std::string describe(const YAML::Node& n) {
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 Pos pos_of_mark(const YAML::Mark& m) {
   if (m.is_null() || m.line < 0 || m.column < 0) return {};
   return {m.line + 1, m.column + 1};
@@ -355,6 +357,8 @@ std::string Reader::range_text(Range r) {
       return " >= 0";
     case Range::kUnit:
       return " in [0, 1]";
+    case Range::kOneTurn:
+      return " in [-2 pi, 2 pi]";
   }
   return "";
 }
@@ -369,6 +373,8 @@ bool Reader::in_range(double v, Range r) {
       return v >= 0.0;
     case Range::kUnit:
       return v >= 0.0 && v <= 1.0;
+    case Range::kOneTurn:
+      return std::abs(v) <= 2.0 * kPi;
   }
   return false;
 }

@@ -37,8 +37,9 @@ struct Pos {
   int column = 0;  // 1-based; 0 when none
 };
 
-// What a number must be, beyond finite.
-enum class Range { kAny, kPositive, kNonNegative, kUnit };
+// What a number must be, beyond finite. kOneTurn: an angle of at most one turn either way,
+// |v| <= 2 pi.
+enum class Range { kAny, kPositive, kNonNegative, kUnit, kOneTurn };
 
 // What a node is, for messages: `nothing`, `a list of 2 items`, `a mapping`, `'word'`, ...
 std::string describe(const YAML::Node& n);

@@ -31,15 +31,29 @@ const std::string& paper_text() {
   return text;
 }
 
-// paper.yaml with the first occurrence of `from` replaced; fails the test if `from` is absent.
-std::string paper_with(const std::string& from, const std::string& to) {
-  std::string t = paper_text();
-  const std::size_t at = t.find(from);
+// paper-differential.yaml: paper.yaml whose robot block has three lines more (drive on line 22,
+// heading on 24, max_turn_accel on 29) and every later line two further down (observation: 35).
+const std::string& differential_text() {
+  static const std::string text = read_file(kScenes + "paper-differential.yaml");
+  return text;
+}
+
+// `text` with the first occurrence of `from` replaced; fails the test if `from` is absent.
+std::string with(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
   if (at == std::string::npos) {
-    ADD_FAILURE() << "paper.yaml has no '" << from << "'";
-    return t;
+    ADD_FAILURE() << "no '" << from << "' in:\n" << text;
+    return text;
   }
-  return t.replace(at, from.size(), to);
+  return text.replace(at, from.size(), to);
+}
+
+std::string paper_with(const std::string& from, const std::string& to) {
+  return with(paper_text(), from, to);
+}
+
+std::string differential_with(const std::string& from, const std::string& to) {
+  return with(differential_text(), from, to);
 }
 
 // The SceneError that parsing `text` must raise (a default one, after a failure, if none).
@@ -95,6 +109,10 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.robot.links, b.robot.links);
   EXPECT_EQ(a.robot.max_base_accel, b.robot.max_base_accel);
   EXPECT_EQ(a.robot.max_joint_accel, b.robot.max_joint_accel);
+  EXPECT_EQ(a.robot.gripper, b.robot.gripper);
+  EXPECT_EQ(a.robot.drive, b.robot.drive);
+  EXPECT_EQ(a.robot.heading, b.robot.heading);
+  EXPECT_EQ(a.robot.max_turn_accel, b.robot.max_turn_accel);
   EXPECT_EQ(a.balloon.radius, b.balloon.radius);
   ASSERT_EQ(a.balloon.start.has_value(), b.balloon.start.has_value());
   if (a.balloon.start) {
@@ -102,6 +120,7 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   }
   EXPECT_EQ(a.balloon.restitution, b.balloon.restitution);
   EXPECT_EQ(a.observation_noise, b.observation_noise);
+  EXPECT_EQ(a.measures, b.measures);
   EXPECT_EQ(a.catch_radius, b.catch_radius);
   EXPECT_EQ(a.contacts.base_obstacle, b.contacts.base_obstacle);
   EXPECT_EQ(a.contacts.base_wall, b.contacts.base_wall);
@@ -144,6 +163,13 @@ TEST(SceneLoader, PaperFileHoldsTheValuesOfTheIssueBlock) {
   EXPECT_EQ(s.robot.links, Vec2(0.5, 0.5));
   EXPECT_EQ(s.robot.max_base_accel, 2.0);
   EXPECT_EQ(s.robot.max_joint_accel, 6.0);
+  EXPECT_EQ(s.robot.gripper, 0.2);
+  // No drive key: the paper's holonomic base (its heading and turning limit keep their defaults,
+  // unused), sensing the full state.
+  EXPECT_EQ(s.robot.drive, Drive::kHolonomic);
+  EXPECT_EQ(s.robot.heading, 0.0);
+  EXPECT_EQ(s.robot.max_turn_accel, 6.0);
+  EXPECT_EQ(s.measures, Measurement::kState);
   EXPECT_EQ(s.balloon.radius, 0.125);
   EXPECT_FALSE(s.balloon.start.has_value());  // `random`
   EXPECT_EQ(s.balloon.restitution, 0.5);
@@ -168,8 +194,29 @@ TEST(SceneLoader, GustyIsThePaperSceneWithTurbulence) {
   expect_same_scene(g, expected);
 }
 
+// The two scenes of the differential robot's acceptance runs (issue 18): each twin is its
+// holonomic scene with only the drive, heading 0 and turning limit 6 rad/s^2 changed.
+TEST(SceneLoader, DifferentialTwinsArePaperAndGustyWithADifferentialBase) {
+  Scene paper = paper_scene();
+  paper.name = "paper-differential";
+  paper.robot.drive = Drive::kDifferential;
+  paper.robot.heading = 0.0;
+  paper.robot.max_turn_accel = 6.0;
+  const Scene p = load_scene(kScenes + "paper-differential.yaml");
+  EXPECT_EQ(p.robot.drive, Drive::kDifferential);
+  expect_same_scene(p, paper);
+
+  Scene gusty = paper;
+  gusty.name = "gusty-differential";
+  gusty.wind.turbulence = 0.8;
+  const Scene g = load_scene(kScenes + "gusty-differential.yaml");
+  EXPECT_EQ(g.robot.drive, Drive::kDifferential);
+  expect_same_scene(g, gusty);
+}
+
 TEST(SceneLoader, EveryShippedSceneLoads) {
-  for (const char* name : {"paper.yaml", "gusty.yaml", "open.yaml"}) {
+  for (const char* name : {"paper.yaml", "gusty.yaml", "open.yaml", "paper-differential.yaml",
+                           "gusty-differential.yaml"}) {
     EXPECT_NO_THROW(load_scene(kScenes + name)) << name;
   }
 }
@@ -222,6 +269,44 @@ TEST(SceneLoader, OptionalKeysAreRead) {
   EXPECT_TRUE(s.contacts.base_balloon);
 }
 
+TEST(SceneLoader, DriveHeadingTurningLimitAndMeasurementAreRead) {
+  const Scene d = parse_scene(differential_with("heading: 0.0", "heading: -2.5"), "t.yaml");
+  EXPECT_EQ(d.robot.drive, Drive::kDifferential);
+  EXPECT_EQ(d.robot.heading, -2.5);
+  EXPECT_EQ(
+      parse_scene(differential_with("max_turn_accel: 6.0", "max_turn_accel: 3.25"), "t.yaml")
+          .robot.max_turn_accel,
+      3.25);
+  // A differential base without the two keys takes their defaults, 0 rad and 6 rad/s^2.
+  const Scene bare = parse_scene(paper_with("robot:\n", "robot:\n  drive: differential\n"), "t");
+  EXPECT_EQ(bare.robot.drive, Drive::kDifferential);
+  EXPECT_EQ(bare.robot.heading, 0.0);
+  EXPECT_EQ(bare.robot.max_turn_accel, 6.0);
+  // The keys of a mapping come in any order: a heading given before its drive is accepted.
+  EXPECT_EQ(parse_scene(paper_with("robot:\n", "robot:\n  heading: 1.0\n  drive: differential\n"),
+                        "t")
+                .robot.heading,
+            1.0);
+  // holonomic spelt out is the default.
+  EXPECT_EQ(parse_scene(paper_with("robot:\n", "robot:\n  drive: holonomic\n"), "t").robot.drive,
+            Drive::kHolonomic);
+  // One turn either way is the heading's range, its ends included: 2 pi is 6.283185307179586 as a
+  // double.
+  EXPECT_EQ(parse_scene(differential_with("heading: 0.0", "heading: 6.283185307179586"), "t")
+                .robot.heading,
+            2.0 * M_PI);
+  EXPECT_EQ(parse_scene(differential_with("heading: 0.0", "heading: -6.283185307179586"), "t")
+                .robot.heading,
+            -2.0 * M_PI);
+
+  EXPECT_EQ(parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, measures: position}"), "t")
+                .measures,
+            Measurement::kPosition);
+  EXPECT_EQ(
+      parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, measures: state}"), "t").measures,
+      Measurement::kState);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The writer
 
@@ -247,13 +332,54 @@ TEST(SceneLoader, WrittenSceneReadsBackEqual) {
   odd.contacts.balloon_wall = false;
   Scene empty = paper_scene();
   empty.obstacles.clear();
+  Scene turning = paper_scene();
+  turning.robot.drive = Drive::kDifferential;
+  turning.robot.heading = 1.0 / 3.0;
+  turning.robot.max_turn_accel = 2.5;
+  turning.measures = Measurement::kPosition;
 
-  for (const Scene& s : {paper_scene(), load_scene(kScenes + "gusty.yaml"), odd, empty}) {
+  for (const Scene& s : {paper_scene(), load_scene(kScenes + "gusty.yaml"), odd, empty, turning,
+                         load_scene(kScenes + "gusty-differential.yaml")}) {
     const std::string yaml = scene_to_yaml(s);
     const Scene back = parse_scene(yaml, "written.yaml");
     expect_same_scene(back, s);
     EXPECT_EQ(scene_to_yaml(back), yaml);
   }
+}
+
+// A scene written before the drive and the measurement existed is written as it was: their keys
+// appear only when not the default, and a holonomic base has no heading or turning limit to write.
+TEST(SceneLoader, DefaultDriveAndMeasurementAreNotWritten) {
+  const std::string paper = scene_to_yaml(paper_scene());
+  const std::size_t robot = paper.find("robot:\n");
+  ASSERT_NE(robot, std::string::npos) << paper;
+  EXPECT_EQ(paper.substr(robot, paper.find("balloon:\n") - robot),
+            "robot:\n"
+            "  base: [0.5, 0.5]\n"
+            "  joints: [0.785398, 2.8]\n"
+            "  base_radius: 0.25\n"
+            "  links: [0.5, 0.5]\n"
+            "  max_base_accel: 2\n"
+            "  max_joint_accel: 6\n"
+            "  gripper: 0.2\n");
+  EXPECT_NE(paper.find("\nobservation: {noise: 0.2}\n"), std::string::npos) << paper;
+  for (const char* key : {"drive", "heading", "max_turn_accel", "measures"})
+    EXPECT_EQ(paper.find(key), std::string::npos) << key;
+  // Even a heading set in code: it does not apply to a holonomic base.
+  Scene holonomic = paper_scene();
+  holonomic.robot.heading = 1.0;
+  EXPECT_EQ(scene_to_yaml(holonomic), paper);
+
+  Scene turning = paper_scene();
+  turning.robot.drive = Drive::kDifferential;
+  turning.robot.heading = -0.5;
+  turning.measures = Measurement::kPosition;
+  const std::string t = scene_to_yaml(turning);
+  EXPECT_NE(t.find("robot:\n  drive: differential\n  base: [0.5, 0.5]\n  heading: -0.5\n"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(t.find("  max_base_accel: 2\n  max_turn_accel: 6\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("\nobservation: {noise: 0.2, measures: position}\n"), std::string::npos) << t;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -438,6 +564,75 @@ TEST(SceneLoaderBadInput, UnknownFrictionLaw) {
                "wind.friction_law", "unknown friction law 'quadratc' (did you mean 'quadratic'?");
   expect_error(paper_with("friction_law: paper", "friction_law: linear"), 11, 17,
                "wind.friction_law", "(expected paper or quadratic)");
+}
+
+TEST(SceneLoaderBadInput, UnknownDriveOrMeasurementListsTheAcceptedValues) {
+  // The drive on the new line 20 after `robot:`; `  drive: ` is 9 bytes, so its value at byte 10.
+  EXPECT_EQ(std::string(error_of(paper_with("robot:\n", "robot:\n  drive: tank\n")).what()),
+            "t.yaml:20:10: robot.drive: unknown drive 'tank' (expected holonomic or differential)");
+  expect_error(paper_with("robot:\n", "robot:\n  drive: diferential\n"), 20, 10, "robot.drive",
+               "unknown drive 'diferential' (did you mean 'differential'? expected holonomic or "
+               "differential)");
+  expect_error(paper_with("robot:\n", "robot:\n  drive: [holonomic]\n"), 20, 10, "robot.drive",
+               "wrong type: got a list of 1 item (expected holonomic or differential)");
+  // Line 30 `observation: {noise: 0.2, measures: velocity}`: the value at byte 37.
+  EXPECT_EQ(
+      std::string(error_of(paper_with("{noise: 0.2}", "{noise: 0.2, measures: velocity}")).what()),
+      "t.yaml:30:37: observation.measures: unknown measurement 'velocity' (expected state or "
+      "position)");
+  expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, measures: postion}"), 30, 37,
+               "observation.measures", "(did you mean 'position'?");
+  // Misspelt keys.
+  expect_error(paper_with("robot:\n", "robot:\n  drvie: differential\n"), 20, 3, "robot.drvie",
+               "unknown key (did you mean 'drive'?)");
+  expect_error(differential_with("max_turn_accel:", "max_turn_acel:"), 29, 3,
+               "robot.max_turn_acel", "(did you mean 'max_turn_accel'?)");
+  expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, measure: state}"), 30, 27,
+               "observation.measure", "(did you mean 'measures'?)");
+}
+
+// A holonomic base has no heading and does not turn: its heading or turning limit would be
+// ignored, so it is refused, at the key.
+TEST(SceneLoaderBadInput, DifferentialKeysAreRefusedOnAHolonomicBase) {
+  // The heading on the new line 21, after `  base:`, with no drive key.
+  EXPECT_EQ(std::string(error_of(paper_with("  joints:", "  heading: 0.5\n  joints:")).what()),
+            "t.yaml:21:3: robot.heading: only a differential base has a heading, and this robot's "
+            "drive is holonomic by default (expected drive: differential, or no heading key)");
+  // With `drive: holonomic` on line 20 the turning limit, after max_base_accel, is on line 26.
+  const std::string holonomic = paper_with("robot:\n", "robot:\n  drive: holonomic\n");
+  EXPECT_EQ(std::string(error_of(with(holonomic, "  max_joint_accel:",
+                                      "  max_turn_accel: 6.0\n  max_joint_accel:"))
+                            .what()),
+            "t.yaml:26:3: robot.max_turn_accel: only a differential base has a turning limit, and "
+            "this robot's drive is holonomic (expected drive: differential, or no max_turn_accel "
+            "key)");
+  // Refused whatever its value, even the default.
+  expect_error(with(holonomic, "  joints:", "  heading: .nan\n  joints:"), 22, 3, "robot.heading",
+               "only a differential base has a heading");
+  expect_error(paper_with("  joints:", "  heading: 0.0\n  joints:"), 21, 3, "robot.heading",
+               "holonomic by default");
+}
+
+TEST(SceneLoaderBadInput, DifferentialKeysOutOfRangeOrOfTheWrongType) {
+  // paper-differential.yaml line 24 `  heading: 0.0`: the value at byte 12.
+  EXPECT_EQ(std::string(error_of(differential_with("heading: 0.0", "heading: 7.0")).what()),
+            "t.yaml:24:12: robot.heading: out of range: 7 (expected a number in [-2 pi, 2 pi], rad)");
+  // Just past one turn (2 pi is 6.28318530717958647...).
+  expect_error(differential_with("heading: 0.0", "heading: -6.2831854"), 24, 12, "robot.heading",
+               "out of range");
+  expect_error(differential_with("heading: 0.0", "heading: .nan"), 24, 12, "robot.heading",
+               "non-finite value .nan (expected a finite number in [-2 pi, 2 pi], rad)");
+  expect_error(differential_with("heading: 0.0", "heading: north"), 24, 12, "robot.heading",
+               "wrong type: got 'north'");
+  // Line 29 `  max_turn_accel: 6.0`: the value at byte 19.
+  EXPECT_EQ(
+      std::string(error_of(differential_with("max_turn_accel: 6.0", "max_turn_accel: 0")).what()),
+      "t.yaml:29:19: robot.max_turn_accel: out of range: 0 (expected a number > 0, rad/s^2)");
+  expect_error(differential_with("max_turn_accel: 6.0", "max_turn_accel: -6.0"), 29, 19,
+               "robot.max_turn_accel", "out of range");
+  // A differential base's max_base_accel limits its forward acceleration (line 28, byte 19).
+  expect_error(differential_with("max_base_accel: 2.0", "max_base_accel: 0"), 28, 19,
+               "robot.max_base_accel", "(expected a number > 0, m/s^2 forward)");
 }
 
 TEST(SceneLoaderBadInput, EmptyFile) {
