@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "planning/estimation/gaussian.hpp"
 
@@ -183,8 +185,43 @@ void BalloonProcess<N>::measure(const State& x, Vec4& h, Eigen::Matrix<double, 4
 template struct BalloonProcess<4>;
 template struct BalloonProcess<5>;
 
+template <int N>
+void BalloonPositionMeasurement<N>::measure(const Eigen::Matrix<double, N, 1>& x, Vec2& h,
+                                            Eigen::Matrix<double, 2, N>& H, Mat2& R) const {
+  h = x.template head<2>();
+  H.setZero();
+  H.template leftCols<2>().setIdentity();
+  // At the estimate, as for the whole state (BalloonProcess::measure).
+  const double s = process.sigma_at(x.template head<2>());
+  R = (s * s) * Mat2::Identity();
+}
+
+template struct BalloonPositionMeasurement<4>;
+template struct BalloonPositionMeasurement<5>;
+
+namespace {
+
+// The core filter's settings: its gate is the quantile for the measurement's degrees of freedom.
+KalmanSettings core_settings(const EkfSettings& s) {
+  KalmanSettings k = s.kalman;
+  if (s.measurement == Measurement::kPosition) k.gate_nis = s.gate_nis_position;
+  return k;
+}
+
+const EkfSettings& checked(const EkfSettings& s) {
+  if (s.measurement == Measurement::kPosition &&
+      !(std::isfinite(s.initial_velocity_std) && s.initial_velocity_std > 0.0)) {
+    throw std::invalid_argument("EkfSettings::initial_velocity_std: " +
+                                std::to_string(s.initial_velocity_std) +
+                                " (expected a positive finite number of m/s)");
+  }
+  return s;
+}
+
+}  // namespace
+
 BalloonEkf::BalloonEkf(const BalloonModel& model, const EkfSettings& settings)
-    : settings_(settings), f4_(settings.kalman), f5_(settings.kalman) {
+    : settings_(checked(settings)), f4_(core_settings(settings)), f5_(core_settings(settings)) {
   p4_.model = model;
   p4_.settings = settings;
   p5_.model = model;
@@ -195,8 +232,8 @@ void BalloonEkf::reset(double phi_told) {
   phi_told_ = phi_told;
   p4_.phi = phi_told;
   p5_.phi = phi_told;
-  f4_ = ExtendedKalmanFilter<BalloonProcess<4>>(settings_.kalman);
-  f5_ = ExtendedKalmanFilter<BalloonProcess<5>>(settings_.kalman);
+  f4_ = ExtendedKalmanFilter<BalloonProcess<4>>(core_settings(settings_));
+  f5_ = ExtendedKalmanFilter<BalloonProcess<5>>(core_settings(settings_));
   initialized_ = false;
   ever_initialized_ = false;
   rejected_in_a_row_ = 0;
@@ -209,21 +246,29 @@ void BalloonEkf::initialize(const Vec4& o, const Vec2& p_base) {
   p4_.p_base = p_base;
   p5_.p_base = p_base;
   // x0 = o0 is off by exactly the observation noise, so P0 = R is consistent; R is taken at o0,
-  // the only position known yet.
+  // the only position known yet. Unobserved, the velocity starts from its prior.
   const double s = p4_.sigma_at(o.head<2>());
+  Vec4 z0 = o;
   Mat4 P0 = (s * s) * Mat4::Identity();
-  P0(2, 2) += settings_.init_velocity_var;
-  P0(3, 3) += settings_.init_velocity_var;
+  if (settings_.measurement == Measurement::kPosition) {
+    const double v = settings_.initial_velocity_std;
+    z0.tail<2>().setZero();
+    P0(2, 2) = v * v;
+    P0(3, 3) = v * v;
+  } else {
+    P0(2, 2) += settings_.init_velocity_var;
+    P0(3, 3) += settings_.init_velocity_var;
+  }
   if (settings_.augment_phi) {
     Vec5 x0;
-    x0 << o, phi_told_;
+    x0 << z0, phi_told_;
     Mat5 P5 = Mat5::Zero();
     P5.topLeftCorner<4, 4>() = P0;
     const double sp = settings_.phi_noise * std::abs(phi_told_);
     P5(4, 4) = sp * sp;
     f5_.init(x0, P5);
   } else {
-    f4_.init(o, P0);
+    f4_.init(z0, P0);
   }
   initialized_ = true;
   ever_initialized_ = true;
@@ -246,11 +291,24 @@ void BalloonEkf::predict() {
   if (!healthy) initialized_ = false;  // the next finite observation re-initialises
 }
 
+bool BalloonEkf::measured_finite(const Vec4& o) const {
+  return settings_.measurement == Measurement::kPosition ? o.head<2>().allFinite() : o.allFinite();
+}
+
+UpdateResult BalloonEkf::fold_in(const Vec4& o) {
+  if (settings_.measurement == Measurement::kPosition) {
+    const Vec2 p = o.head<2>();
+    return settings_.augment_phi ? f5_.update(BalloonPositionMeasurement<5>{p5_}, p)
+                                 : f4_.update(BalloonPositionMeasurement<4>{p4_}, p);
+  }
+  return settings_.augment_phi ? f5_.update(p5_, o) : f4_.update(p4_, o);
+}
+
 UpdateResult BalloonEkf::update(const Vec4& o, const Vec2& p_base) {
   if (!initialized_) {
-    if (!o.allFinite()) {
+    if (!measured_finite(o)) {
       // Counted like any rejected observation (the core rejects it before looking at its state).
-      return settings_.augment_phi ? f5_.update(p5_, o) : f4_.update(p4_, o);
+      return fold_in(o);
     }
     if (ever_initialized_) ++reinits_;  // P had turned non-finite
     initialize(o, p_base);
@@ -258,7 +316,7 @@ UpdateResult BalloonEkf::update(const Vec4& o, const Vec2& p_base) {
   }
   p4_.p_base = p_base;
   p5_.p_base = p_base;
-  const UpdateResult r = settings_.augment_phi ? f5_.update(p5_, o) : f4_.update(p4_, o);
+  const UpdateResult r = fold_in(o);
   if (r.outcome == UpdateOutcome::kRejectedGate || r.outcome == UpdateOutcome::kRejectedSingular) {
     // A run of rejections means the estimate, not the observations, went wrong.
     if (settings_.reinit_after_rejections > 0 &&

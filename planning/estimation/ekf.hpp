@@ -11,9 +11,11 @@
 //     void predict(const State& x, const Cov& P, State& x_next, Cov& F, Cov& Q) const;
 //     void measure(const State& x, Obs& h, ObsJac& H, ObsCov& R) const;
 //   so the prediction's mean, Jacobian and process noise come from one place (the contact remedy
-//   needs all three).
-// - BalloonEkf: the balloon's filter, its settings, initialisation from the first observation and
-//   re-initialisation after a run of rejected observations.
+//   needs all three). An update may also take another measurement model of the same state, one of
+//   part of it (fewer rows, still fixed-size).
+// - BalloonEkf: the balloon's filter, its settings, its measurement (the whole state or the
+//   position alone), initialisation from the first observation and re-initialisation after a run
+//   of rejected observations.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -21,16 +23,21 @@
 
 #include "planning/estimation/robot_contact.hpp"
 #include "planning/model/balloon_model.hpp"
+#include "planning/model/sensor.hpp"
 #include "planning/model/types.hpp"
 
 namespace bc {
 
-// The chi-square bound of probability 0.999 for 4 degrees of freedom: a consistent filter rejects
-// one good observation in a thousand.
+// The chi-square bounds of probability 0.999: a consistent filter rejects one good observation in
+// a thousand. 4 degrees of freedom for the whole state's observation, 2 for the position alone
+// (there the quantile is -2 ln 0.001).
 constexpr double kChi2_4dof_999 = 18.4668;
+constexpr double kChi2_2dof_999 = 13.8155;
 
 struct KalmanSettings {
-  double gate_nis = kChi2_4dof_999;  // reject an observation whose NIS exceeds this; <= 0: no gate
+  // Reject an observation whose NIS exceeds this; <= 0: no gate. It is the quantile for the
+  // measurement's degrees of freedom: the default is a 4-row measurement's.
+  double gate_nis = kChi2_4dof_999;
   double eigen_floor = 1e-10;        // covariance repair floors eigenvalues here (state units^2)
 };
 
@@ -89,22 +96,30 @@ class ExtendedKalmanFilter {
   }
 
   // Folds in the observation o unless it is non-finite or fails the gate; a rejected observation
-  // leaves the estimate untouched.
-  UpdateResult update(const Model& model, const Obs& o) {
+  // leaves the estimate untouched. `meas` is the Model itself or another measurement model of this
+  // state, one that supplies
+  //   static constexpr int kObsDim;
+  //   void measure(const State& x, Matrix<kObsDim, 1>& h, Matrix<kObsDim, N>& H,
+  //                Matrix<kObsDim, kObsDim>& R) const;
+  template <class Meas>
+  UpdateResult update(const Meas& meas, const Eigen::Matrix<double, Meas::kObsDim, 1>& o) {
+    constexpr int D = Meas::kObsDim;
+    using MObs = Eigen::Matrix<double, D, 1>;
+    using MObsCov = Eigen::Matrix<double, D, D>;
     UpdateResult result;
     if (!o.allFinite()) {
       ++counters_.rejected_nonfinite;
       result.outcome = UpdateOutcome::kRejectedNonFinite;
       return result;
     }
-    Obs h;
-    ObsJac H;
-    ObsCov R;
-    model.measure(x_, h, H, R);
-    const Obs nu = o - h;
-    const Eigen::Matrix<double, M, N> HP = H * P_;
-    const ObsCov S = symmetrised<ObsCov>(HP * H.transpose() + R);
-    const Eigen::LDLT<ObsCov> ldlt(S);
+    MObs h;
+    Eigen::Matrix<double, D, N> H;
+    MObsCov R;
+    meas.measure(x_, h, H, R);
+    const MObs nu = o - h;
+    const Eigen::Matrix<double, D, N> HP = H * P_;
+    const MObsCov S = symmetrised<MObsCov>(HP * H.transpose() + R);
+    const Eigen::LDLT<MObsCov> ldlt(S);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) {
       ++counters_.rejected_singular;
       result.outcome = UpdateOutcome::kRejectedSingular;
@@ -117,7 +132,7 @@ class ExtendedKalmanFilter {
       return result;
     }
     // K = P H^T S^-1, from the solve S K^T = H P (S and P symmetric).
-    const Eigen::Matrix<double, N, M> K = ldlt.solve(HP).transpose();
+    const Eigen::Matrix<double, N, D> K = ldlt.solve(HP).transpose();
     x_ += K * nu;
     // Joseph form: symmetric and positive semi-definite for any gain, unlike (I - K H) P.
     const Cov IKH = Cov::Identity() - K * H;
@@ -197,11 +212,22 @@ struct EkfSettings {
   double q_phi = 1e-8;                // phi's random walk per tick (augmented only); phi is constant
                                       // in an episode, this only keeps its variance from vanishing
   double phi_noise = 0.2;             // the told phi's relative std: phi's prior var (phi_noise phi_told)^2
-  // R = sigma^2 I4, sigma = max(observation_noise |p_base - p_hat|, sigma_floor), at the estimate.
+  // What an observation holds (the scene's observation.measures, handed over by the planner):
+  // kState o = z + noise; kPosition o = [x, y, ., .] + noise, its velocity entries ignored
+  // whatever they hold (a position-only sensor gives NaN there).
+  Measurement measurement = Measurement::kState;
+  // R = sigma^2 I (I4, or I2 for kPosition), sigma = max(observation_noise |p_base - p_hat|,
+  // sigma_floor), at the estimate.
   double observation_noise = 0.2;     // 1
   double sigma_floor = 1e-3;          // m; keeps R positive definite with the base under the balloon
-  double init_velocity_var = 0.0;     // m^2/s^2 added to P0's velocity block (P0 = R(o0) + this)
-  KalmanSettings kalman;              // the gate and the repair floor
+  double init_velocity_var = 0.0;     // kState: m^2/s^2 added to P0's velocity block (P0 = R(o0) + this)
+  // kPosition: the unobserved velocity's prior at (re-)initialisation, N(0, initial_velocity_std^2)
+  // per axis (m/s, > 0). 0.5 is the reference prototype's; the engine draws the start velocity
+  // N(0, 0.2^2), so on the shipped scenes it is conservative (docs/estimation.md).
+  double initial_velocity_std = 0.5;
+  KalmanSettings kalman;              // kState's gate (4 dof) and the repair floor
+  double gate_nis_position = kChi2_2dof_999;  // kPosition's gate (2 dof), in place of kalman.gate_nis;
+                                              // <= 0: no gate
   int reinit_after_rejections = 5;    // re-initialise from the observation after this many finite
                                       // observations in a row failed the gate; 0: never
   // The truncated second-order prediction (mean and covariance terms from the Hessian of the wind
@@ -247,6 +273,20 @@ struct BalloonProcess {
 extern template struct BalloonProcess<4>;
 extern template struct BalloonProcess<5>;
 
+// The balloon's position alone (Measurement::kPosition): h(z) = p, H = [I2 0] (phi's column zero
+// too), R = sigma^2 I2 with the process's sigma, at the estimate.
+template <int N>
+struct BalloonPositionMeasurement {
+  static constexpr int kObsDim = 2;
+  const BalloonProcess<N>& process;  // its settings and base give sigma
+
+  void measure(const Eigen::Matrix<double, N, 1>& x, Vec2& h, Eigen::Matrix<double, 2, N>& H,
+               Mat2& R) const;
+};
+
+extern template struct BalloonPositionMeasurement<4>;
+extern template struct BalloonPositionMeasurement<5>;
+
 struct EkfStats {
   KalmanCounters kalman;   // of the current filter (4- or 5-dim)
   int reinits = 0;         // re-initialisations after a run of rejections or a non-finite P
@@ -257,13 +297,15 @@ struct EkfStats {
 class BalloonEkf {
  public:
   BalloonEkf() = default;
+  // Throws std::invalid_argument, naming the field, for kPosition with an initial_velocity_std
+  // that is not a positive finite number.
   BalloonEkf(const BalloonModel& model, const EkfSettings& settings);
 
   // Forgets the estimate; the next observation initialises it. phi starts at phi_told.
   void reset(double phi_told);
 
   // One tick: predicts to this tick (unless the filter is not initialised yet), then folds in the
-  // observation o(t) taken with the base at p_base.
+  // observation o(t) taken with the base at p_base (for kPosition, o's position alone).
   UpdateResult step(const Vec4& o, const Vec2& p_base);
   // The same, with the robot's bodies at this tick applied to the prediction before the update.
   UpdateResult step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies);
@@ -290,6 +332,10 @@ class BalloonEkf {
 
  private:
   void initialize(const Vec4& o, const Vec2& p_base);
+  // Whether the measured part of o is finite.
+  bool measured_finite(const Vec4& o) const;
+  // The core filter's update with the measurement model of settings.measurement.
+  UpdateResult fold_in(const Vec4& o);
 
   EkfSettings settings_;
   BalloonProcess<4> p4_;

@@ -1,10 +1,12 @@
 // EKF consistency: the average NEES over 100 seeded runs lies in the 95 % chi-square band, on the
 // balloon model itself (truth at the true phi plus process noise matching Q, observations with the
 // distance-dependent noise from a fixed base); the contact remedy keeps it near there on a scene
-// with frequent contacts where the push-out Jacobian does not; and the NEES on the engine's World.
+// with frequent contacts where the push-out Jacobian does not; both measurement models (the whole
+// state, the position alone) are consistent, NEES and NIS; and the NEES on the engine's World.
 // The measured values are printed ("[ nees ]" lines) and quoted in docs/estimation.md.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "engine/world.hpp"
@@ -23,9 +25,9 @@ constexpr int kRuns = 100;
 
 void print(const char* what, const NeesSummary& s) {
   std::printf("[ nees     ] %-42s %.3f (contact runs %d: %.3f, others %.3f; ticks in band %.2f;"
-              " rejected %d, repairs %d, reinits %d)\n",
+              " rejected %d, repairs %d, reinits %d; NIS %.3f over %d updates)\n",
               what, s.mean, s.contact_runs, s.mean_contact_runs, s.mean_free_runs, s.ticks_in_band,
-              s.rejected, s.repairs, s.reinits);
+              s.rejected, s.repairs, s.reinits, s.nis_mean, s.nis_count);
 }
 
 // Whether a mean NEES lies in the 95 % band of the mean of kRuns runs of `dof` degrees of freedom.
@@ -50,6 +52,19 @@ TEST(EkfConsistency, TheBandIsTheChiSquareQuantiles) {
   const Band b5 = nees_band(5, 100);
   EXPECT_NEAR(b5.lo, 4.3994, 2e-3);
   EXPECT_NEAR(b5.hi, 5.6385, 2e-3);
+  // chi^2(200): 162.728 and 241.058 (the closed-form CDF of an even dof, by bisection).
+  const Band b2 = nees_band(2, 100);
+  EXPECT_NEAR(b2.lo, 1.62728, 2e-3);
+  EXPECT_NEAR(b2.hi, 2.41058, 2e-3);
+}
+
+TEST(EkfConsistency, TheGatesAreTheChiSquareQuantilesOfProbability999) {
+  // 2 dof: P(X > x) = exp(-x / 2); 4 dof: P(X > x) = exp(-x / 2) (1 + x / 2).
+  EXPECT_NEAR(kChi2_2dof_999, -2.0 * std::log(1e-3), 1e-4);
+  const double x = kChi2_4dof_999;
+  EXPECT_NEAR(std::exp(-x / 2.0) * (1.0 + x / 2.0), 1e-3, 3e-8);  // x to 4 decimals: 2.3e-8
+  EXPECT_EQ(EkfSettings().kalman.gate_nis, kChi2_4dof_999);
+  EXPECT_EQ(EkfSettings().gate_nis_position, kChi2_2dof_999);
 }
 
 TEST(EkfConsistency, AverageNeesIsInTheBandWithoutContacts) {
@@ -74,6 +89,57 @@ TEST(EkfConsistency, AverageNeesIsInTheBandOnThePaperScene) {
   EXPECT_TRUE(mean_in_band(s.mean, 4));
   EXPECT_GT(s.contact_runs, 10);  // the truth does touch walls and boxes here
   EXPECT_EQ(s.repairs, 0);
+}
+
+TEST(EkfConsistency, BothMeasurementModelsAreConsistentOnThePaperScene) {
+  // The same truths and observation noise; the position-only filter is given the positions alone
+  // (NaN velocities). A consistency check needs the truth drawn from the filter's prior: the start
+  // velocity is N(0, 0.2^2) per axis (random_start, as the engine draws it), so the position-only
+  // filter is given initial_velocity_std 0.2 for it. The NEES of the 4-dim estimate must be in the
+  // 4-dof band, the NIS in the band of the measurement's dof.
+  const Scene scene = paper_scene();
+  EkfSettings state, position;
+  position.measurement = Measurement::kPosition;
+  position.initial_velocity_std = 0.2;
+  const NeesSummary s = model_truth_nees(scene, make_wind_field(scene), state, kRuns);
+  const NeesSummary p = model_truth_nees(scene, make_wind_field(scene), position, kRuns);
+  print("paper, measures the state", s);
+  print("paper, measures the position (prior 0.2)", p);
+  EXPECT_TRUE(mean_in_band(s.mean, 4));
+  EXPECT_TRUE(mean_in_band(s.nis_mean, 4));
+  EXPECT_TRUE(mean_in_band(p.mean, 4));
+  EXPECT_TRUE(mean_in_band(p.nis_mean, 2));
+  EXPECT_GT(p.contact_runs, 10);
+  EXPECT_EQ(s.repairs + p.repairs, 0);
+  // Every tick but each run's first folded in or gated: none rejected as non-finite for its NaNs.
+  EXPECT_EQ(p.nis_count, kRuns * (scene.ticks() - 1) - p.reinits);
+
+  // The default prior, 0.5 m/s, is wider than this start's spread: the first ticks' NEES sit below
+  // 4 and the mean below the matched prior's (the filter errs on the safe side). Its NIS is still 2
+  // on average.
+  EkfSettings wide = position;
+  wide.initial_velocity_std = EkfSettings().initial_velocity_std;
+  const NeesSummary w = model_truth_nees(scene, make_wind_field(scene), wide, kRuns);
+  print("paper, measures the position (prior 0.5)", w);
+  EXPECT_LT(w.mean, p.mean);
+  EXPECT_LE(w.mean, nees_band(4, kRuns).hi);
+  EXPECT_TRUE(mean_in_band(w.nis_mean, 2));
+}
+
+TEST(EkfConsistency, PositionOnlyUnderTheEnginesGustsTheNeesAndNisStayInTheirBands) {
+  // As the 4-dof test under the gusts (contacts off), with the position alone observed and the
+  // default velocity prior: the kicks soon outweigh the prior.
+  Scene scene = paper_scene();
+  scene.contacts.balloon_obstacle = false;
+  scene.contacts.balloon_wall = false;
+  EkfSettings position;
+  position.turbulence = 0.8;
+  position.measurement = Measurement::kPosition;
+  const NeesSummary p = model_truth_nees(scene, make_wind_field(scene), position, kRuns);
+  print("paper + kicks, measures the position", p);
+  EXPECT_TRUE(mean_in_band(p.mean, 4));
+  EXPECT_TRUE(mean_in_band(p.nis_mean, 2));
+  EXPECT_EQ(p.repairs, 0);
 }
 
 TEST(EkfConsistency, TheAugmentedFilterIsConsistentInFiveDimensions) {
@@ -143,14 +209,20 @@ NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
   BalloonEkf ekf(g, settings);
   NeesSummary out;
   out.per_tick.assign(scene.ticks(), 0.0);
-  double sum_c = 0.0, sum_f = 0.0;
+  double sum_c = 0.0, sum_f = 0.0, sum_nis = 0.0;
   for (int run = 0; run < runs; ++run) {
     World world(scene, 2000 + run);
     ekf.reset(world.phi_told());
     double m = 0.0;
     for (int t = 0; t < world.ticks(); ++t) {
       const Vec4 o = world.observe();
-      ekf.step(o, world.robot().head<2>());
+      const bool was_initialized = ekf.initialized();
+      const int reinits_before = ekf.stats().reinits;
+      const UpdateResult r = ekf.step(o, world.robot().head<2>());
+      if (testing::nis_computed(r, was_initialized, reinits_before, ekf)) {
+        sum_nis += r.nis;
+        ++out.nis_count;
+      }
       const double e = testing::nees(ekf, world.balloon(), world.phi_true());
       m += e / world.ticks();
       out.per_tick[t] += e / runs;
@@ -166,6 +238,7 @@ NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
     out.reinits += ekf.stats().reinits;
   }
   out.runs = runs;
+  out.nis_mean = out.nis_count ? sum_nis / out.nis_count : 0.0;
   out.mean_contact_runs = out.contact_runs ? sum_c / out.contact_runs : 0.0;
   out.mean_free_runs = out.contact_runs < runs ? sum_f / (runs - out.contact_runs) : 0.0;
   const Band b = nees_band(settings.augment_phi ? 5 : 4, runs);
@@ -226,10 +299,16 @@ TEST(EkfConsistency, NeesOnTheEngineWorld) {
   scene.wind.turbulence = 0.8;  // the gusty scene
   const NeesSummary g4 = world_nees(scene, four, kRuns);
   print("World, gusty, 4 dims", g4);
+  // The World observes the whole state; the position-only filter ignores its velocities.
+  EkfSettings position;
+  position.measurement = Measurement::kPosition;
+  const NeesSummary gp = world_nees(scene, position, kRuns);
+  print("World, gusty, 4 dims, measures the position", gp);
   EXPECT_LT(s4.mean, 8.0);
   EXPECT_LT(s5.mean, 10.0);
   EXPECT_LT(g4.mean, 8.0);
-  EXPECT_EQ(s4.repairs + s5.repairs + g4.repairs, 0);
+  EXPECT_LT(gp.mean, 8.0);
+  EXPECT_EQ(s4.repairs + s5.repairs + g4.repairs + gp.repairs, 0);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // The EKF's numerics: on a linear model it is the closed-form Kalman filter (explicit inverse,
 // simple covariance update) to 1e-10; P stays symmetric positive definite over 10 000 ticks; the gate
 // rejects non-finite observations and far outliers and counts them; the repair restores a positive
-// definite P.
+// definite P. The position-only measurement: NaN velocities folded in, a NaN position rejected, the
+// velocity's prior, the 2-dof gate, and the velocity learned from positions alone as a straight
+// line's fit predicts.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -9,8 +11,11 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include "engine/scene.hpp"
+#include "estimation/still_air.hpp"
 #include "planning/estimation/ekf.hpp"
 #include "planning/model/rng.hpp"
 
@@ -141,9 +146,12 @@ struct BalloonRun {
 };
 
 TEST(BalloonEkf, CovarianceStaysSymmetricPositiveDefiniteOver10000Ticks) {
+  for (const Measurement measures : {Measurement::kState, Measurement::kPosition})
   for (bool augment : {false, true}) {
+    SCOPED_TRACE(measures == Measurement::kState ? "measures the state" : "measures the position");
     BalloonRun run;
     run.settings.augment_phi = augment;
+    run.settings.measurement = measures;
     BalloonEkf ekf(run.g, run.settings);
     ekf.reset(-1.1);
     Rng rng(5, Stream::kObservation), wrng(5, Stream::kTurbulence);
@@ -269,6 +277,240 @@ TEST(BalloonEkf, InitialisesFromTheFirstObservationWithItsNoise) {
   EXPECT_LE((ekf.Sigma() - Mat4::Identity()).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_DOUBLE_EQ(ekf.phi(), -1.2);
   EXPECT_NEAR(ekf.phi_var(), 0.24 * 0.24, 1e-15);
+}
+
+}  // namespace
+}  // namespace bc
+
+namespace bc {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+TEST(BalloonEkf, ThePositionMeasurementObservesThePositionWithTheNoiseAtTheEstimate) {
+  // Base (0.5, 0.5), estimate at (3.5, 4.5): sigma = 0.2 * 5 = 1, whatever the observation.
+  BalloonProcess<5> process;
+  process.p_base = Vec2(0.5, 0.5);
+  const BalloonPositionMeasurement<5> sensor{process};
+  Vec5 x;
+  x << 3.5, 4.5, 0.3, -0.2, -1.1;
+  Vec2 h;
+  Eigen::Matrix<double, 2, 5> H;
+  Mat2 R;
+  sensor.measure(x, h, H, R);
+  EXPECT_EQ(h, Vec2(3.5, 4.5));
+  Eigen::Matrix<double, 2, 5> H_expected;
+  H_expected << 1, 0, 0, 0, 0,
+                0, 1, 0, 0, 0;
+  EXPECT_EQ(H, H_expected);  // the velocities' and phi's columns zero
+  EXPECT_NEAR(R(0, 0), 1.0, 1e-15);
+  EXPECT_NEAR(R(1, 1), 1.0, 1e-15);
+  EXPECT_EQ(R(0, 1), 0.0);
+}
+
+TEST(BalloonEkf, PositionOnlyObservationsWithNanVelocitiesAreFoldedInAndTheirVelocitiesIgnored) {
+  BalloonRun run;
+  // The whole-state filter rejects such an observation: the bug the position measurement removes.
+  BalloonEkf state(run.g, run.settings);
+  state.reset(-1.0);
+  EXPECT_EQ(state.step(Vec4(2.5, 3.5, kNan, kNan), run.base).outcome, UpdateOutcome::kRejectedNonFinite);
+  EXPECT_FALSE(state.initialized());
+
+  run.settings.measurement = Measurement::kPosition;
+  BalloonEkf a(run.g, run.settings), b(run.g, run.settings);
+  a.reset(-1.0);
+  b.reset(-1.0);
+  Rng rng(7, Stream::kObservation);
+  Vec4 z(2.5, 3.5, 0.3, 0.0);
+  for (int t = 0; t < 20; ++t) {
+    if (t > 0) z = run.g.step(z, -1.0);
+    const Vec4 o = run.noisy_observation(z, rng);
+    // Velocities NaN for one filter, arbitrary for the other: the same estimate, bit for bit.
+    const UpdateResult ra = a.step(Vec4(o[0], o[1], kNan, kNan), run.base);
+    const UpdateResult rb = b.step(Vec4(o[0], o[1], 1e6 * (t + 1), -kInf), run.base);
+    ASSERT_TRUE(ra.accepted()) << "tick " << t;
+    EXPECT_EQ(ra.nis, rb.nis);
+    EXPECT_EQ(a.z(), b.z());
+    EXPECT_EQ(a.Sigma(), b.Sigma());
+  }
+  EXPECT_EQ(a.stats().kalman.updates, 19);  // every tick after the initialising one
+  EXPECT_EQ(a.stats().kalman.rejected(), 0);
+  EXPECT_NE(a.z()[2], 0.0);  // the velocity moved off its prior's mean
+
+  // A non-finite position is rejected, counted, and never folded in.
+  for (const Vec4& bad :
+       {Vec4(kNan, 3.5, 0.1, 0.1), Vec4(2.5, kInf, 0.0, 0.0), Vec4(kNan, kNan, kNan, kNan)}) {
+    a.predict();
+    const Vec4 before = a.z();
+    const Mat4 P_before = a.Sigma();
+    EXPECT_EQ(a.update(bad, run.base).outcome, UpdateOutcome::kRejectedNonFinite);
+    EXPECT_EQ(a.z(), before);
+    EXPECT_EQ(a.Sigma(), P_before);
+  }
+  EXPECT_EQ(a.stats().kalman.rejected_nonfinite, 3);
+
+  // Nor can it initialise the filter.
+  BalloonEkf c(run.g, run.settings);
+  c.reset(-1.0);
+  EXPECT_EQ(c.step(Vec4(kNan, 3.5, 0.0, 0.0), run.base).outcome, UpdateOutcome::kRejectedNonFinite);
+  EXPECT_FALSE(c.initialized());
+  EXPECT_EQ(c.stats().kalman.rejected_nonfinite, 1);
+  c.step(Vec4(2.5, 3.5, kNan, kNan), run.base);
+  EXPECT_TRUE(c.initialized());
+}
+
+TEST(BalloonEkf, TheFirstPositionOnlyObservationTakesTheVelocityFromItsPrior) {
+  for (bool augment : {false, true})
+  for (double v_std : {0.0, 0.3}) {  // 0: the default
+    BalloonRun run;
+    run.settings.measurement = Measurement::kPosition;
+    run.settings.augment_phi = augment;
+    if (v_std > 0.0) run.settings.initial_velocity_std = v_std;
+    const double v = v_std > 0.0 ? v_std : 0.5;  // the documented default
+    BalloonEkf ekf(run.g, run.settings);
+    ekf.reset(-1.2);
+    ekf.step(Vec4(3.5, 4.5, 0.7, -0.4), run.base);
+    EXPECT_EQ(ekf.z(), Vec4(3.5, 4.5, 0.0, 0.0));
+    // sigma = 0.2 |(0.5, 0.5) - (3.5, 4.5)| = 1: P0 = diag(1, 1, v^2, v^2), no cross terms.
+    Mat4 P0 = Mat4::Zero();
+    P0.diagonal() << 1.0, 1.0, v * v, v * v;
+    EXPECT_LE((ekf.Sigma() - P0).cwiseAbs().maxCoeff(), 1e-12) << "augment " << augment << ", v " << v;
+    if (augment) {
+      EXPECT_NEAR(ekf.phi_var(), 0.24 * 0.24, 1e-15);
+      EXPECT_TRUE(ekf.cov5().row(4).head<4>().isZero(0.0));
+    }
+  }
+}
+
+TEST(BalloonEkf, ARunOfRejectionsReinitialisesThePositionOnlyFilterWithTheVelocitysPrior) {
+  BalloonRun run;
+  run.settings.measurement = Measurement::kPosition;
+  BalloonEkf ekf(run.g, run.settings);
+  ekf.reset(-1.0);
+  ekf.step(Vec4(2.5, 3.5, kNan, kNan), run.base);
+  for (int i = 0; i < 10; ++i) ekf.step(Vec4(2.5, 3.5, kNan, kNan), run.base);
+  // The velocity and its variance have moved off the prior's.
+  ASSERT_NE(ekf.z()[2], 0.0);
+  ASSERT_GT(std::abs(ekf.Sigma()(2, 2) - 0.25), 0.01);
+  const Vec4 far(2.5, -12.5, kNan, kNan);  // 16 m off: sigma about 2.6 m there, NIS in the tens
+  for (int i = 0; i < run.settings.reinit_after_rejections; ++i) ekf.step(far, run.base);
+  EXPECT_EQ(ekf.stats().reinits, 1);
+  EXPECT_EQ(ekf.stats().kalman.rejected_gate, run.settings.reinit_after_rejections);
+  EXPECT_EQ(ekf.z(), Vec4(2.5, -12.5, 0.0, 0.0));
+  // sigma = 0.2 |(0.5, 0.5) - (2.5, -12.5)| = 0.2 sqrt(173).
+  EXPECT_NEAR(ekf.Sigma()(0, 0), 0.04 * 173.0, 1e-12);
+  EXPECT_NEAR(ekf.Sigma()(2, 2), 0.25, 1e-15);
+}
+
+TEST(BalloonEkf, ThePositionOnlyGateIsTheTwoDofQuantile) {
+  // An innovation of NIS 16 fails the 2-dof gate (13.82) though it would pass the 4-dof one (18.47);
+  // one of NIS 12 passes. S = Sigma_pp + sigma^2 I2, sigma at the predicted estimate.
+  ASSERT_GT(16.0, kChi2_2dof_999);
+  ASSERT_LT(16.0, kChi2_4dof_999);
+  BalloonRun run;
+  run.settings.measurement = Measurement::kPosition;
+  BalloonEkf ekf(run.g, run.settings);
+  ekf.reset(-1.0);
+  ekf.step(Vec4(2.5, 3.5, kNan, kNan), run.base);
+  ekf.predict();
+  const Vec2 p = ekf.z().head<2>();
+  const double sigma = 0.2 * (run.base - p).norm();
+  const Mat2 S = ekf.Sigma().topLeftCorner<2, 2>() + sigma * sigma * Mat2::Identity();
+  const double s_xx = S.inverse()(0, 0);
+  auto observation_at = [&](double nis) {
+    return Vec4(p.x() + std::sqrt(nis / s_xx), p.y(), kNan, kNan);  // NIS = d^2 (S^-1)_xx
+  };
+  BalloonEkf other = ekf;
+  const UpdateResult r16 = other.update(observation_at(16.0), run.base);
+  EXPECT_EQ(r16.outcome, UpdateOutcome::kRejectedGate);
+  EXPECT_NEAR(r16.nis, 16.0, 1e-9);
+  const UpdateResult r12 = ekf.update(observation_at(12.0), run.base);
+  EXPECT_TRUE(r12.accepted());
+  EXPECT_NEAR(r12.nis, 12.0, 1e-9);
+}
+
+TEST(BalloonEkf, APositionOnlyFilterRefusesAVelocityPriorThatIsNotPositive) {
+  BalloonRun run;
+  run.settings.measurement = Measurement::kPosition;
+  for (double bad : {0.0, -0.5, kNan, kInf}) {
+    run.settings.initial_velocity_std = bad;
+    try {
+      BalloonEkf ekf(run.g, run.settings);
+      ADD_FAILURE() << "accepted initial_velocity_std " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("initial_velocity_std"), std::string::npos) << e.what();
+    }
+  }
+  run.settings.measurement = Measurement::kState;  // unread there
+  EXPECT_NO_THROW(BalloonEkf(run.g, run.settings));
+}
+
+TEST(BalloonEkf, WithThePositionAloneTheVelocityConvergesAsAStraightLineFitPredicts) {
+  // Still air, walls 20 m away, no obstacles, no process noise and a constant sigma (noise 0, the
+  // 0.2 m floor), no gate: per axis the filter is exactly the constant-velocity model observed at
+  // ticks 0..N. At tick N, p_t = p_N - (N - t) dt v_N, so with the prior v ~ N(0, 0.5^2) the
+  // posterior's information is
+  //   J = diag(0, 1 / 0.5^2) + sum_{t=0..N} [1, -(N - t) dt]^T [1, -(N - t) dt] / sigma^2,
+  // and its covariance J^-1. The truth's velocity drawn from the prior, the velocity errors over
+  // many runs have the variance (J^-1)_vv.
+  constexpr int kTicks = 30, kRuns = 400;
+  const double dt = 0.1, sigma = 0.2, v_prior = 0.5;
+  Scene scene = paper_scene();
+  scene.obstacles.clear();
+  scene.world_size = Vec2(40.0, 40.0);
+  const BalloonModel g(test::still_air(), make_balloon_map(scene), dt);
+  EkfSettings settings;
+  settings.measurement = Measurement::kPosition;
+  settings.observation_noise = 0.0;
+  settings.sigma_floor = sigma;
+  settings.q_pos = 0.0;
+  settings.q_vel = 0.0;
+  settings.gate_nis_position = 0.0;
+  ASSERT_EQ(settings.initial_velocity_std, v_prior);
+
+  Mat2 J = Mat2::Zero();
+  J(1, 1) = 1.0 / (v_prior * v_prior);
+  for (int t = 0; t <= kTicks; ++t) {
+    const Vec2 row(1.0, -(kTicks - t) * dt);
+    J += row * row.transpose() / (sigma * sigma);
+  }
+  const Mat2 post = J.inverse();
+  const double sd_v = std::sqrt(post(1, 1));
+  EXPECT_LT(sd_v, 0.1 * v_prior);  // 0.040 m/s: the positions alone pin the velocity down
+
+  BalloonEkf ekf(g, settings);
+  const Vec2 base(20.0, 5.0);
+  Rng start(11, Stream::kStart), obs(11, Stream::kObservation);
+  double sum_sq = 0.0;
+  int n = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    ekf.reset(-1.0);
+    Vec4 z(20.0, 20.0, v_prior * start.normal(), v_prior * start.normal());
+    for (int t = 0; t <= kTicks; ++t) {
+      if (t > 0) z = g.step(z, -1.0);
+      ekf.step(Vec4(z[0] + sigma * obs.normal(), z[1] + sigma * obs.normal(), kNan, kNan), base);
+    }
+    ASSERT_EQ(ekf.stats().contact_ticks, 0);
+    // The filter's covariance is the closed form's, each axis alone.
+    const Mat4 P = ekf.Sigma();
+    for (int axis = 0; axis < 2; ++axis) {
+      ASSERT_NEAR(P(axis, axis), post(0, 0), 1e-9 * post(0, 0)) << "run " << run;
+      ASSERT_NEAR(P(axis, 2 + axis), post(0, 1), 1e-9 * std::abs(post(0, 1)));
+      ASSERT_NEAR(P(2 + axis, 2 + axis), post(1, 1), 1e-9 * post(1, 1));
+    }
+    ASSERT_NEAR(P(0, 1), 0.0, 1e-15);
+    ASSERT_NEAR(P(2, 3), 0.0, 1e-15);
+    for (int k = 2; k < 4; ++k) {
+      sum_sq += (z[k] - ekf.z()[k]) * (z[k] - ekf.z()[k]);
+      ++n;
+    }
+  }
+  // 800 errors: the RMS's relative standard deviation is about 1 / sqrt(2 * 800) = 2.5 %.
+  const double rms = std::sqrt(sum_sq / n);
+  EXPECT_NEAR(rms, sd_v, 0.1 * sd_v);
+  std::printf("[ velocity ] after %d ticks: RMS error %.4f m/s, closed form %.4f m/s (prior %.2f)\n",
+              kTicks, rms, sd_v, v_prior);
 }
 
 }  // namespace

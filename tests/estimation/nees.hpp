@@ -4,6 +4,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "engine/scene.hpp"
@@ -44,7 +45,19 @@ struct NeesSummary {
   double ticks_in_band = 0.0;     // share of ticks whose mean over the runs lies in the 95 % band
   std::vector<double> per_tick;   // mean over the runs at each tick
   int rejected = 0, repairs = 0, reinits = 0;
+  // The NIS of every update of an initialised filter (accepted or gated), averaged: of a consistent
+  // filter it has the measurement's dof as mean (4 for the whole state, 2 for the position).
+  double nis_mean = 0.0;
+  int nis_count = 0;
 };
+
+// Whether the filter computed an NIS in this tick's update: it was initialised before the tick and
+// did not re-initialise in it, and the observation was finite.
+inline bool nis_computed(const UpdateResult& r, bool was_initialized, int reinits_before,
+                         const BalloonEkf& ekf) {
+  return was_initialized && ekf.stats().reinits == reinits_before &&
+         (r.outcome == UpdateOutcome::kAccepted || r.outcome == UpdateOutcome::kRejectedGate);
+}
 
 // NEES of z (4 dims) or of [z, phi] (5 dims, augmented filter) for one episode.
 inline double nees(const BalloonEkf& ekf, const Vec4& z, double phi) {
@@ -64,7 +77,8 @@ enum class PhiDraw {
 };
 
 // `runs` episodes of the model itself at the true phi, plus process noise N(0, Q) each tick,
-// observed from the scene's base with sigma = noise |p_base - p| at the truth. With
+// observed from the scene's base with sigma = noise |p_base - p| at the truth (for
+// settings.measurement kPosition, the velocities NaN as a position-only sensor gives them). With
 // settings.turbulence > 0 the truth also gets the engine's gusts: a velocity kick
 // N(0, turbulence^2 dt) per axis before each step (engine/world.cpp), which the step carries into the
 // position. A 4-dim filter is
@@ -80,7 +94,7 @@ inline NeesSummary model_truth_nees(const Scene& scene, const WindField& field, 
   BalloonEkf ekf(g, settings);
   NeesSummary out;
   out.per_tick.assign(T, 0.0);
-  double sum_c = 0.0, sum_f = 0.0;
+  double sum_c = 0.0, sum_f = 0.0, sum_nis = 0.0;
   int n_c = 0, n_f = 0;
   for (int run = 0; run < runs; ++run) {
     const std::uint64_t seed = seed0 + run;
@@ -108,8 +122,17 @@ inline NeesSummary model_truth_nees(const Scene& scene, const WindField& field, 
       }
       const double s = scene.observation_noise * (base - z.head<2>()).norm();
       Vec4 o = z;
-      for (int k = 0; k < 4; ++k) o[k] += s * obs.normal();
-      ekf.step(o, base);
+      for (int k = 0; k < 4; ++k) o[k] += s * obs.normal();  // four draws either way: same positions
+      if (settings.measurement == Measurement::kPosition) {
+        o.tail<2>().setConstant(std::numeric_limits<double>::quiet_NaN());
+      }
+      const bool was_initialized = ekf.initialized();
+      const int reinits_before = ekf.stats().reinits;
+      const UpdateResult r = ekf.step(o, base);
+      if (nis_computed(r, was_initialized, reinits_before, ekf)) {
+        sum_nis += r.nis;
+        ++out.nis_count;
+      }
       e[t] = nees(ekf, z, phi);
       out.per_tick[t] += e[t] / runs;
     }
@@ -124,6 +147,7 @@ inline NeesSummary model_truth_nees(const Scene& scene, const WindField& field, 
     out.reinits += st.reinits;
   }
   out.runs = runs;
+  out.nis_mean = out.nis_count ? sum_nis / out.nis_count : 0.0;
   out.contact_runs = n_c;
   out.mean_contact_runs = n_c ? sum_c / n_c : 0.0;
   out.mean_free_runs = n_f ? sum_f / n_f : 0.0;
