@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -540,6 +541,9 @@ Vec4 World::observe() {
   const double sigma = observation_sigma();
   Vec4 o = balloon();
   for (int i = 0; i < 4; ++i) o[i] += sigma * impl_->observation_rng.normal();
+  // A position-only sensor: the velocities' draws are still taken, so that the positions' noise is
+  // the same as with the full state's sensor for the same seed.
+  if (impl_->scene.measures == Measurement::kPosition) o[2] = o[3] = std::numeric_limits<double>::quiet_NaN();
   return o;
 }
 

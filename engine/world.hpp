@@ -56,8 +56,9 @@ class World {
   double phi_true() const;
   double phi_told() const;      // drawn once at construction
 
-  // o = z + N(0, sigma^2 I4), sigma = noise * |p_base - p_balloon|, from the observation stream.
-  // Call once per tick, before step().
+  // o = z + N(0, sigma^2 I4), sigma = noise * |p_base - p_balloon|, from the observation stream;
+  // with a position-only sensor (Scene::measures) the velocities are NaN. Call once per tick,
+  // before step().
   Vec4 observe();
   // Observation noise standard deviation at the current state.
   double observation_sigma() const;

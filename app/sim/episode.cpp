@@ -23,6 +23,7 @@ PlannerContext make_planner_context(const Scene& scene, const World& world, Ball
   c.wind = make_wind_field(scene);
   c.map = make_balloon_map(scene);
   c.observation_noise = scene.observation_noise;
+  c.measures = scene.measures;
   c.phi_told = world.phi_told();
   c.phi_noise = scene.wind.phi_noise;
   c.turbulence = scene.wind.turbulence;

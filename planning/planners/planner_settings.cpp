@@ -73,6 +73,9 @@ std::vector<PlannerParameter> make_table() {
        true, 0, 1, BC_INT_FIELD(filter.kick_full_covariance)},
       {"filter.second_order", "1: the second-order prediction of the mean and covariance; 0: first order (ekf, ekf-pf)",
        true, 0, 1, BC_INT_FIELD(filter.second_order)},
+      {"filter.initial_velocity_std",
+       "m/s, a position-only sensor's prior on the balloon's velocity when the filter starts (ekf, ekf-pf)", false,
+       1e-6, 1e3, BC_REAL_FIELD(filter.initial_velocity_std)},
       {"filter.augment_phi", "1: the filter also estimates phi; 0: it keeps the told phi (ekf, ekf-pf)", true, 0, 1,
        BC_INT_FIELD(filter.augment_phi)},
   };

@@ -136,6 +136,7 @@ class FilteringPlanner : public ArmPlanner<Robot> {
     s.turbulence = c.turbulence;
     s.observation_noise = c.observation_noise;
     s.phi_noise = c.phi_noise;
+    s.measurement = c.measures;
     ekf_ = BalloonEkf(BalloonModel(c.wind, c.map, c.dt), s);
     ekf_.reset(c.phi_told);
     has_previous_ = false;
