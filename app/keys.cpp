@@ -55,10 +55,10 @@ const std::vector<KeyInfo>& key_map() {
       {"n", "step one tick while paused"},
       {"p", "next planner: naive -> ekf -> ekf-pf -> oracle -> naive"},
       {"m", "manual mode on / off"},
-      {"left", "manual: base x acceleration -max_base_accel for one tick"},
-      {"right", "manual: base x acceleration +max_base_accel for one tick"},
-      {"up", "manual: base y acceleration +max_base_accel for one tick"},
-      {"down", "manual: base y acceleration -max_base_accel for one tick"},
+      {"left", "manual: base x acceleration -max_base_accel (differential: turn +max_turn_accel) for one tick"},
+      {"right", "manual: base x acceleration +max_base_accel (differential: turn -max_turn_accel) for one tick"},
+      {"up", "manual: base y acceleration +max_base_accel (differential: forward) for one tick"},
+      {"down", "manual: base y acceleration -max_base_accel (differential: backward) for one tick"},
       {"a", "manual: joint 1 acceleration +max_joint_accel (counterclockwise) for one tick"},
       {"d", "manual: joint 1 acceleration -max_joint_accel (clockwise) for one tick"},
       {"w", "manual: joint 2 acceleration +max_joint_accel (counterclockwise) for one tick"},
@@ -101,6 +101,14 @@ std::string key_help() {
 
 std::optional<Eigen::Vector4d> motion_command(const std::string& key, const RobotParams& robot) {
   const double b = robot.max_base_accel, j = robot.max_joint_accel;
+  if (robot.drive == Drive::kDifferential) {
+    // u = [a, alpha, ddtheta1, ddtheta2]: up / down drive along the heading, left / right turn.
+    const double w = robot.max_turn_accel;
+    if (key == "up") return Eigen::Vector4d(b, 0, 0, 0);
+    if (key == "down") return Eigen::Vector4d(-b, 0, 0, 0);
+    if (key == "left") return Eigen::Vector4d(0, w, 0, 0);
+    if (key == "right") return Eigen::Vector4d(0, -w, 0, 0);
+  }
   if (key == "left") return Eigen::Vector4d(-b, 0, 0, 0);
   if (key == "right") return Eigen::Vector4d(b, 0, 0, 0);
   if (key == "up") return Eigen::Vector4d(0, b, 0, 0);
@@ -110,6 +118,24 @@ std::optional<Eigen::Vector4d> motion_command(const std::string& key, const Robo
   if (key == "w") return Eigen::Vector4d(0, 0, 0, j);
   if (key == "s") return Eigen::Vector4d(0, 0, 0, -j);
   return std::nullopt;
+}
+
+std::string motion_name(const std::string& key, Drive drive) {
+  if (drive == Drive::kDifferential) {
+    if (key == "up") return "forward +";
+    if (key == "down") return "forward -";
+    if (key == "left") return "turn +";
+    if (key == "right") return "turn -";
+  }
+  if (key == "left") return "base -x";
+  if (key == "right") return "base +x";
+  if (key == "up") return "base +y";
+  if (key == "down") return "base -y";
+  if (key == "a") return "joint1 +";
+  if (key == "d") return "joint1 -";
+  if (key == "w") return "joint2 +";
+  if (key == "s") return "joint2 -";
+  return "";
 }
 
 int overlay_number(const std::string& key) {

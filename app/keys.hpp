@@ -23,10 +23,15 @@ std::string key_names();
 // The key map as aligned lines ("  space   pause / resume\n..."), for --help.
 std::string key_help();
 
-// The command of a motion key in manual mode: one axis at its limit (arrows: the base,
-// +-max_base_accel; a/d: joint 1, w/s: joint 2, +-max_joint_accel), the others zero. Nothing for
-// keys that do not move the robot.
+// The command of a motion key in manual mode: one axis at its limit, the others zero. Arrows: a
+// holonomic base's x and y accelerations (+-max_base_accel); a differential base's forward
+// acceleration (up / down, +-max_base_accel) and turning acceleration (left / right,
+// +-max_turn_accel, left counterclockwise). a/d: joint 1, w/s: joint 2, +-max_joint_accel. Nothing
+// for keys that do not move the robot.
 std::optional<Eigen::Vector4d> motion_command(const std::string& key, const RobotParams& robot);
+// What a motion key does, as the log's event says it: `base +x`, `forward -`, `turn +`, `joint2 -`
+// (docs/keys.md); empty for keys that do not move the robot.
+std::string motion_name(const std::string& key, Drive drive);
 
 // The overlay a digit key toggles: 1 ring, 2 estimate, 3 goal, 4 particles, 5 plan, 6 hud (0: none).
 int overlay_number(const std::string& key);

@@ -290,24 +290,13 @@ class Play {
         event(key, "ignored: auto mode");
         p.tick = true;  // the key is held for a tick: time passes
       } else {
-        event(key, motion_name(key));
+        event(key, motion_name(key, scene_.robot.drive));
         p.tick = true;
         p.command = *motion;
       }
     }
     if (window_ && !p.tick) redraw_ = true;
     return p;
-  }
-
-  static std::string motion_name(const std::string& key) {
-    if (key == "left") return "base -x";
-    if (key == "right") return "base +x";
-    if (key == "up") return "base +y";
-    if (key == "down") return "base -y";
-    if (key == "a") return "joint1 +";
-    if (key == "d") return "joint1 -";
-    if (key == "w") return "joint2 +";
-    return "joint2 -";
   }
 
   // One tick from the current state: in manual mode with `command` (a script's key), else with the

@@ -23,6 +23,10 @@ const char* program_version() { return BC_VERSION; }
 
 namespace {
 
+// The header's and the scene's word for a differential base (robot.drive); a holonomic one, the
+// default, is written without it.
+constexpr const char* kDifferentialWord = "differential";
+
 // dump() never throws: invalid UTF-8 in a string is replaced rather than rejected.
 std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
@@ -59,6 +63,24 @@ Json fault_counts_json(const FaultCounts& f) {
               {"solver_failures", f.solver_failures}, {"solver_not_converged", f.solver_not_converged}};
 }
 
+// The scene's robot block. A differential base's keys (drive, heading, max_turn_accel) only for a
+// differential base, where the scene's YAML has them, so that a holonomic robot's log is as before.
+Json robot_json(const RobotParams& r) {
+  const bool differential = r.drive == Drive::kDifferential;
+  Json j = Json::object();
+  if (differential) j["drive"] = kDifferentialWord;
+  j["base"] = vec(r.base);
+  if (differential) j["heading"] = num(r.heading);
+  j["joints"] = vec(r.joints);
+  j["base_radius"] = num(r.base_radius);
+  j["links"] = vec(r.links);
+  j["max_base_accel"] = num(r.max_base_accel);
+  if (differential) j["max_turn_accel"] = num(r.max_turn_accel);
+  j["max_joint_accel"] = num(r.max_joint_accel);
+  j["gripper"] = num(r.gripper);
+  return j;
+}
+
 Json scene_json(const Scene& s) {
   Json obstacles = Json::array();
   for (const Rect& r : s.obstacles) obstacles.push_back(Json{{"center", vec(r.center)}, {"size", vec(r.size)}});
@@ -79,14 +101,7 @@ Json scene_json(const Scene& s) {
         {"turbulence", num(s.wind.turbulence)},
         {"softening", num(s.wind.softening)}}},
       {"obstacles", obstacles},
-      {"robot",
-       {{"base", vec(s.robot.base)},
-        {"joints", vec(s.robot.joints)},
-        {"base_radius", num(s.robot.base_radius)},
-        {"links", vec(s.robot.links)},
-        {"max_base_accel", num(s.robot.max_base_accel)},
-        {"max_joint_accel", num(s.robot.max_joint_accel)},
-        {"gripper", num(s.robot.gripper)}}},
+      {"robot", robot_json(s.robot)},
       {"balloon",
        {{"radius", num(s.balloon.radius)},
         {"start", s.balloon.start ? vec(*s.balloon.start) : Json("random")},
@@ -297,9 +312,26 @@ class Line {
 
 constexpr long long kMaxTicks = 10'000'000;  // the scene loader's own limit
 
+// The header's `drive` (present for a differential base only) repeats the scene's robot.drive and
+// sets the size of the tick lines' `robot`. A scene_yaml that does not say the drive (written by a
+// scene writer without robot.drive) is a holonomic scene; it then takes the header's.
+void read_drive(const Line& in, RobotParams& robot) {
+  if (!in.has("drive")) {
+    if (robot.drive == Drive::kDifferential) in.fail("drive", "missing key (the scene's robot.drive is differential)");
+    return;
+  }
+  const std::string drive = in.text("drive");
+  if (drive != kDifferentialWord) {
+    in.fail("drive", "'" + printable(drive, 60) + "' (expected " + kDifferentialWord +
+                         ", or no key for a holonomic base)");
+  }
+  robot.drive = Drive::kDifferential;
+}
+
 RecordingHeader read_header(const Line& in, const std::string& file, int line) {
   in.keys({"type", "format", "version", "command", "scene", "scene_yaml", "planner", "seed", "dt", "ticks",
-           "phi_told", "phi_true", "particles"});
+           "phi_told", "phi_true", "particles"},
+          {"drive"});
   const int format = in.integer("format", 0, std::numeric_limits<int>::max());
   if (format != kRecordingFormat) {
     in.fail("format", "unsupported format " + std::to_string(format) + " (expected " +
@@ -336,6 +368,7 @@ RecordingHeader read_header(const Line& in, const std::string& file, int line) {
   h.phi_told = in.real("phi_told");
   h.phi_true = in.real("phi_true");
   h.particles = in.boolean("particles");
+  read_drive(in, h.scene.robot);
   return h;
 }
 
@@ -370,7 +403,11 @@ TickRecord read_tick(const Line& in, const RecordingHeader& h) {
     in.fail("particles", "missing key (the header says particles: true)");
   }
   r.ee_path = in.points("plan");
-  r.robot = in.vector<8>("robot");
+  if (h.scene.robot.drive == Drive::kDifferential) {
+    r.robot = in.vector<DifferentialArm::kStates>("robot");
+  } else {
+    r.robot = in.vector<HolonomicArm::kStates>("robot");
+  }
   r.control = in.vector<4>("control");
   r.ee = in.vector<2>("ee");
   r.distance = in.real("distance");
@@ -441,19 +478,21 @@ std::string scene_to_json(const Scene& scene) { return dump(scene_json(scene)); 
 std::string header_line(const RecordingHeader& h) {
   Json settings = Json::parse(h.planner_settings_json, nullptr, false);
   if (!settings.is_object()) settings = Json::object();
-  return dump(Json{{"type", "header"},
-                   {"format", kRecordingFormat},
-                   {"version", h.version},
-                   {"command", h.command},
-                   {"scene", scene_json(h.scene)},
-                   {"scene_yaml", scene_to_yaml(h.scene)},
-                   {"planner", {{"name", h.planner}, {"settings", settings}}},
-                   {"seed", h.seed},
-                   {"dt", num(h.scene.dt)},
-                   {"ticks", h.scene.ticks()},
-                   {"phi_told", num(h.phi_told)},
-                   {"phi_true", num(h.phi_true)},
-                   {"particles", h.particles}});
+  Json j{{"type", "header"},
+         {"format", kRecordingFormat},
+         {"version", h.version},
+         {"command", h.command},
+         {"scene", scene_json(h.scene)},
+         {"scene_yaml", scene_to_yaml(h.scene)},
+         {"planner", {{"name", h.planner}, {"settings", settings}}},
+         {"seed", h.seed},
+         {"dt", num(h.scene.dt)},
+         {"ticks", h.scene.ticks()},
+         {"phi_told", num(h.phi_told)},
+         {"phi_true", num(h.phi_true)},
+         {"particles", h.particles}};
+  if (h.scene.robot.drive == Drive::kDifferential) j["drive"] = kDifferentialWord;
+  return dump(j);
 }
 
 std::string tick_line(const TickRecord& r, bool particles) {

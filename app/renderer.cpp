@@ -136,10 +136,13 @@ void Renderer::draw(const FrameInput& in, cv::Mat& out) const {
   const RobotParams& rp = scene_.robot;
 
   const Vec2 balloon = moving ? lerp(a.balloon.head<2>(), b.balloon.head<2>(), alpha) : Vec2(a.balloon.head<2>());
-  const Vec8 robot = moving ? Vec8((1.0 - alpha) * a.robot + alpha * b.robot) : a.robot;
-  const Vec2 base = robot.head<2>();
-  const Vec2 elbow = elbow_position(rp, robot);
-  const Vec2 ee = end_effector(rp, robot);
+  // Every entry of the state moves linearly, a differential base's heading too: the model never wraps
+  // it, so two ticks' headings differ by that tick's turn alone.
+  const RobotState robot = moving ? RobotState((1.0 - alpha) * a.robot + alpha * b.robot) : a.robot;
+  const RobotPose pose = robot_pose(rp, robot);
+  const Vec2 base = pose.base;
+  const Vec2 elbow = pose.elbow;
+  const Vec2 ee = pose.end_effector;
   const double t = a.t + alpha * scene_.dt;
 
   if (ov.particles) {
@@ -160,6 +163,11 @@ void Renderer::draw(const FrameInput& in, cv::Mat& out) const {
   // The robot: base disc, two links, the end effector as a hollow square.
   disc(out, cam, base, cam.to_pixels(rp.base_radius), colors::kRobotBase);
   ring(out, cam, base, cam.to_pixels(rp.base_radius), colors::kRobotEdge, 2);
+  if (rp.drive == Drive::kDifferential) {
+    // The way the base faces: a spoke from its centre to its rim along the heading.
+    const Vec2 facing(std::cos(pose.heading), std::sin(pose.heading));
+    segment(out, cam, base, base + rp.base_radius * facing, colors::kRobotEdge, 3);
+  }
   segment(out, cam, base, elbow, colors::kLink, 5);
   // Link 2 is solid up to the gripper (RobotParams::gripper, no collision shape), drawn thin.
   const double l2 = rp.links[1];

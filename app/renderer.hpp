@@ -6,9 +6,10 @@
 // each tick t is shown as S = ceil(30 dt) sub-frames (sub_frames(dt); 3 at dt = 0.1) at
 // alpha = s / S, s = 0..S-1, between the records of t and t+1, plus one final frame for state T:
 // an episode of T ticks gives T * S + 1 frames at S / dt frames per second. Only the motion of the
-// bodies (balloon truth, robot base and joints, hence links and end effector) is interpolated;
-// what was sampled or decided at tick t (observation, estimate, covariance, goal, particles, plan,
-// HUD values) is held for the whole tick, since it does not exist between ticks.
+// bodies (balloon truth, robot base, heading and joints, hence links and end effector) is
+// interpolated; what was sampled or decided at tick t (observation, estimate, covariance, goal,
+// particles, plan, HUD values) is held for the whole tick, since it does not exist between ticks.
+// A differential base is drawn with a spoke from its centre to its rim along its heading.
 #include <functional>
 #include <optional>
 #include <string>

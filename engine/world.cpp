@@ -13,8 +13,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "planning/model/differential_arm.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/model/rng.hpp"
 #include "planning/model/robot_model.hpp"
+#include "planning/model/robot_state.hpp"
 #include "planning/model/wind_field.hpp"
 
 namespace bc {
@@ -333,7 +336,9 @@ struct World::Impl {
         observation_rng(sd, Stream::kObservation),
         turbulence_rng(sd, Stream::kTurbulence),
         stage(s, &recorder),
-        x(robot_start_state(s.robot)) {
+        holonomic_arm(s.robot, s.dt),
+        differential_arm(s.robot, s.dt),
+        x(robot_start(s.robot)) {
     if (!(s.dt > 0.0) || s.ticks() < 1) throw std::invalid_argument("World: dt and duration must be > 0");
     Rng phi_rng(sd, Stream::kPhiTold);
     phi_told = phi_rng.normal(s.wind.phi, s.wind.phi_noise * std::abs(s.wind.phi));
@@ -391,35 +396,35 @@ struct World::Impl {
     }
   }
 
-  // The joint positions and absolute link angles of state x.
-  struct Pose {
-    Vec2 joint[2];
-    double angle[2];
-  };
-  Pose pose(const Vec8& s) const {
-    Pose p;
-    p.joint[0] = s.head<2>();
-    p.joint[1] = elbow_position(scene.robot, s);
-    p.angle[0] = s[rx::kTheta1];
-    p.angle[1] = s[rx::kTheta1] + s[rx::kTheta2];
-    return p;
-  }
-
   // Bodies to the exact pose and velocity of x.
   void place_robot() {
-    base->SetTransform(to_b2(x.head<2>()), 0.0f);
-    base->SetLinearVelocity(to_b2(x.segment<2>(rx::kBaseVx)));
+    if (differential()) {
+      place_base(differential_arm, DifferentialArm::State(x));
+    } else {
+      place_base(holonomic_arm, Vec8(x));
+    }
     snap_links();
   }
 
-  void snap_links() {
-    const Pose p = pose(x);
-    for (int i = 0; i < 2; ++i) links[i]->SetTransform(to_b2(p.joint[i]), static_cast<float>(p.angle[i]));
+  // The base body at the state's position and velocity. A differential base's body also turns to
+  // its heading (a circle: nothing collides differently; the body shows what the state says).
+  template <class Robot>
+  void place_base(const Robot& model, const typename Robot::State& s) {
+    base->SetTransform(to_b2(model.base(s)), static_cast<float>(model.heading(s)));
+    base->SetLinearVelocity(to_b2(model.base_velocity(s)));
   }
+
+  void snap_links() {
+    const RobotPose p = robot_pose(scene.robot, x);
+    const Vec2 joint[2] = {p.base, p.elbow};
+    for (int i = 0; i < 2; ++i) links[i]->SetTransform(to_b2(joint[i]), static_cast<float>(p.link_angle[i]));
+  }
+
+  bool differential() const { return scene.robot.drive == Drive::kDifferential; }
 
   // Whether a wall or an obstacle moved the base in the last step. A static contact that touches
   // counts; so does one merely near (AABBs overlapping) if the base strayed from its command.
-  bool base_blocked(const Vec8& x_pred) const {
+  bool base_blocked(const Vec2& p_pred) const {
     bool near_static = false;
     for (const b2ContactEdge* e = base->GetContactList(); e != nullptr; e = e->next) {
       const b2Contact* c = e->contact;
@@ -429,47 +434,38 @@ struct World::Impl {
       if (c->IsTouching()) return true;
       near_static = true;
     }
-    return near_static && (from_b2(base->GetPosition()) - x_pred.head<2>()).norm() > kBaseDeviation;
+    return near_static && (from_b2(base->GetPosition()) - p_pred).norm() > kBaseDeviation;
+  }
+
+  // The velocity the base body is driven with over a tick from s to the model's next state: the
+  // holonomic base's next velocity (semi-implicit: p' = p + dt v'); the differential base's
+  // displacement over the tick, (p' - p) / dt, along the heading at the middle of its turn.
+  static Vec2 drive_velocity(const HolonomicArm& m, const Vec8&, const Vec8& next) { return m.base_velocity(next); }
+  static Vec2 drive_velocity(const DifferentialArm& m, const DifferentialArm::State& s,
+                             const DifferentialArm::State& next) {
+    return (next.head<2>() - s.head<2>()) / m.dt();
+  }
+
+  // After a wall or an obstacle moved the base: the state's base velocity from the body's. The
+  // holonomic base takes it whole. The differential base's wheels do not slip sideways: its forward
+  // speed is the body's velocity along the direction it was driven this tick (so that a contact
+  // that does not slow it leaves the model's speed), and its heading and turn rate stay the model's.
+  static void take_body_velocity(const HolonomicArm&, const Vec8&, Vec8& next, const Vec2& v) {
+    next.segment<2>(rx::kBaseVx) = v;
+  }
+  static void take_body_velocity(const DifferentialArm& m, const DifferentialArm::State& s,
+                                 DifferentialArm::State& next, const Vec2& v) {
+    const double psi_m = s[dx::kHeading] + 0.5 * m.dt() * next[dx::kTurnRate];
+    next[dx::kSpeed] = v.dot(Vec2(std::cos(psi_m), std::sin(psi_m)));
   }
 
   void step(const Eigen::Vector4d& u_raw) {
     if (tick >= scene.ticks()) throw std::logic_error("World::step: the episode has ended");
-    const double dt = scene.dt;
-    const Eigen::Vector4d u = clamp_control(scene.robot, u_raw);
-    const Vec8 x_pred = robot_step(x, u, dt);
-
-    // Robot: the base by velocity (Box2D stops it at walls and obstacles), the links kinematically
-    // from the current pose to the predicted one.
-    base->SetLinearVelocity(to_b2(x_pred.segment<2>(rx::kBaseVx)));
-    const Pose now = pose(x), next = pose(x_pred);
-    for (int i = 0; i < 2; ++i) {
-      links[i]->SetLinearVelocity(to_b2((next.joint[i] - now.joint[i]) / dt));
-      links[i]->SetAngularVelocity(static_cast<float>((next.angle[i] - now.angle[i]) / dt));
-    }
-
-    // Balloon: the force from its state before the kick, then the kick.
-    stage.push_balloon(scene.wind.phi);
-    const double sigma_w = scene.wind.turbulence;
-    if (sigma_w > 0.0) {
-      const double s = sigma_w * std::sqrt(dt);
-      const double kx = turbulence_rng.normal(0.0, s);
-      const double ky = turbulence_rng.normal(0.0, s);
-      stage.kick_balloon(Vec2(kx, ky));
-    }
-
-    stage.step();
-
-    if (base_blocked(x_pred)) {
-      x = x_pred;
-      x.head<2>() = from_b2(base->GetPosition());
-      x.segment<2>(rx::kBaseVx) = from_b2(base->GetLinearVelocity());
+    if (differential()) {
+      step_robot(differential_arm, u_raw);
     } else {
-      // Free space: the model's state exactly, so that float rounding does not accumulate.
-      x = x_pred;
-      base->SetTransform(to_b2(x.head<2>()), 0.0f);
-      base->SetLinearVelocity(to_b2(x.segment<2>(rx::kBaseVx)));
+      step_robot(holonomic_arm, u_raw);
     }
-    snap_links();
     // Box2D holds the balloon in floats: a force beyond their range is infinite at once.
     const Vec4 b = stage.balloon_state();
     if (!b.allFinite() || !x.allFinite()) {
@@ -484,9 +480,55 @@ struct World::Impl {
     check_catch();
   }
 
-  double distance() const {
-    return (bc::end_effector(scene.robot, x) - stage.balloon_state().head<2>()).norm();
+  // The robot's part of a tick around the Box2D step (step_balloon_and_world).
+  template <class Robot>
+  void step_robot(const Robot& model, const Eigen::Vector4d& u_raw) {
+    using State = typename Robot::State;
+    const double dt = scene.dt;
+    const State now = x;
+    const State pred = model.step(now, model.clamp(u_raw));
+
+    // Robot: the base by velocity (Box2D stops it at walls and obstacles), the links kinematically
+    // from the current pose to the predicted one.
+    base->SetLinearVelocity(to_b2(drive_velocity(model, now, pred)));
+    const RobotPose a = robot_pose(scene.robot, now), b = robot_pose(scene.robot, pred);
+    const Vec2 joint_a[2] = {a.base, a.elbow}, joint_b[2] = {b.base, b.elbow};
+    for (int i = 0; i < 2; ++i) {
+      links[i]->SetLinearVelocity(to_b2((joint_b[i] - joint_a[i]) / dt));
+      links[i]->SetAngularVelocity(static_cast<float>((b.link_angle[i] - a.link_angle[i]) / dt));
+    }
+
+    step_balloon_and_world();
+
+    State next = pred;
+    if (base_blocked(model.base(pred))) {
+      next.template head<2>() = from_b2(base->GetPosition());
+      take_body_velocity(model, now, next, from_b2(base->GetLinearVelocity()));
+    } else {
+      // Free space: the model's state exactly, so that float rounding does not accumulate.
+      place_base(model, next);
+    }
+    x = next;
+    snap_links();
   }
+
+  // The balloon's push and kick, then the Box2D step of everything.
+  void step_balloon_and_world() {
+    // Balloon: the force from its state before the kick, then the kick.
+    stage.push_balloon(scene.wind.phi);
+    const double sigma_w = scene.wind.turbulence;
+    if (sigma_w > 0.0) {
+      const double s = sigma_w * std::sqrt(scene.dt);
+      const double kx = turbulence_rng.normal(0.0, s);
+      const double ky = turbulence_rng.normal(0.0, s);
+      stage.kick_balloon(Vec2(kx, ky));
+    }
+    stage.step();
+  }
+
+  Vec2 end_effector() const { return robot_pose(scene.robot, x).end_effector; }
+
+  double distance() const { return (end_effector() - stage.balloon_state().head<2>()).norm(); }
 
   void check_catch() {
     if (!caught_at && distance() <= scene.catch_radius) caught_at = tick;
@@ -509,7 +551,10 @@ struct World::Impl {
   BalloonStage stage;
   b2Body* base = nullptr;
   b2Body* links[2] = {nullptr, nullptr};
-  Vec8 x;
+  // The models of both drives (small, cheap): the scene's drive says which one moves the robot.
+  HolonomicArm holonomic_arm;
+  DifferentialArm differential_arm;
+  RobotState x;  // of the drive's size
   int tick = 0;
   std::optional<int> caught_at;
   ContactCounts last_contacts;
@@ -526,8 +571,8 @@ int World::ticks() const { return impl_->scene.ticks(); }
 bool World::done() const { return impl_->tick >= impl_->scene.ticks(); }
 
 Vec4 World::balloon() const { return impl_->stage.balloon_state(); }
-Vec8 World::robot() const { return impl_->x; }
-Vec2 World::end_effector() const { return bc::end_effector(impl_->scene.robot, impl_->x); }
+RobotState World::robot() const { return impl_->x; }
+Vec2 World::end_effector() const { return impl_->end_effector(); }
 double World::phi_true() const { return impl_->scene.wind.phi; }
 double World::phi_told() const { return impl_->phi_told; }
 
@@ -556,7 +601,7 @@ std::uint64_t World::state_hash() const {
   hash_body(h, impl_->base);
   hash_body(h, impl_->links[0]);
   hash_body(h, impl_->links[1]);
-  for (int i = 0; i < 8; ++i) h.add(impl_->x[i]);
+  for (Eigen::Index i = 0; i < impl_->x.size(); ++i) h.add(impl_->x[i]);
   h.add(impl_->tick);
   return h.value();
 }
@@ -566,7 +611,12 @@ void World::set_balloon(const Vec4& z) {
   impl_->restart_catch();
 }
 
-void World::set_robot(const Vec8& x) {
+void World::set_robot(const RobotState& x) {
+  const int n = robot_state_size(impl_->scene.robot.drive);
+  if (x.size() != n) {
+    throw std::invalid_argument("World::set_robot: a state of " + std::to_string(x.size()) + " entries (expected " +
+                                std::to_string(n) + " for the scene's drive)");
+  }
   impl_->x = x;
   impl_->place_robot();
   impl_->restart_catch();

@@ -1,6 +1,8 @@
 #pragma once
 // The ground-truth world: Box2D owns the bodies and contacts (walls, obstacles, robot base and links,
 // balloon); this class injects the wind force before each Box2D step and reads contacts after it.
+// The robot is the scene's drive (robot.drive): the paper's holonomic base or a differential one,
+// both carrying the 2-link arm; its state is a RobotState of that drive's size (8 or 9).
 // No Box2D type appears here (pimpl), so users of the engine need no Box2D headers.
 #include <cstdint>
 #include <memory>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "engine/scene.hpp"
+#include "planning/model/robot_state.hpp"
 #include "planning/model/types.hpp"
 
 namespace bc {
@@ -51,7 +54,7 @@ class World {
   bool done() const;            // tick() == T
 
   Vec4 balloon() const;         // true z = [x, y, vx, vy]
-  Vec8 robot() const;           // x
+  RobotState robot() const;     // x: HolonomicArm's 8 entries or DifferentialArm's 9, by the scene's drive
   Vec2 end_effector() const;    // FK_E(x)
   double phi_true() const;
   double phi_told() const;      // drawn once at construction
@@ -62,8 +65,10 @@ class World {
   // Observation noise standard deviation at the current state.
   double observation_sigma() const;
 
-  // One tick: clamps u to the limits, drives the robot, applies the wind force (and turbulence)
-  // to the balloon, steps Box2D by dt, counts the contacts that began and checks the catch.
+  // One tick: clamps u to the drive's limits, drives the robot, applies the wind force (and
+  // turbulence) to the balloon, steps Box2D by dt, counts the contacts that began and checks the
+  // catch. u is [ax, ay, ddtheta1, ddtheta2] for a holonomic base, [a, alpha, ddtheta1, ddtheta2]
+  // (forward and turning accelerations) for a differential one.
   void step(const Eigen::Vector4d& u);
 
   // The distance from the end effector to the balloon centre now, d(tick()).
@@ -78,8 +83,9 @@ class World {
   std::uint64_t state_hash() const;
 
   // Test hooks: put the balloon or the robot in a given state (zero contacts, tick unchanged).
+  // set_robot throws std::invalid_argument for a state whose size is not the drive's.
   void set_balloon(const Vec4& z);
-  void set_robot(const Vec8& x);
+  void set_robot(const RobotState& x);
 
  private:
   struct Impl;

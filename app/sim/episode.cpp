@@ -48,10 +48,7 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
 Episode::~Episode() = default;
 
 void Episode::set_planner(const std::string& name) {
-  planner_ = make_planner<HolonomicArm>(name, options_.planner_settings);
-  if (!options_.faults.planner.empty()) {
-    planner_ = std::make_unique<FaultInjectingPlanner<HolonomicArm>>(std::move(planner_), options_.faults.planner);
-  }
+  planner_ = make_drive_planner(scene_.robot, scene_.dt, name, options_.planner_settings, options_.faults.planner);
   planner_->reset(make_planner_context(scene_, *world_, *oracle_world_));
   planner_name_ = name;
 }
@@ -85,7 +82,7 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   }
   record_.mode = manual ? "manual" : "auto";
 
-  PlannerInput<HolonomicArm> in;
+  DrivePlannerInput in;
   in.tick = world_->tick();
   in.observation = world_->observe();
   in.robot = world_->robot();
@@ -95,14 +92,14 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   if (f.inf_observation_ticks.count(in.tick)) in.observation[1] = std::numeric_limits<double>::infinity();
 
   const auto t0 = std::chrono::steady_clock::now();
-  const PlanResult<HolonomicArm>& result = planner_->plan(in);
+  const DrivePlan result = planner_->plan(in);
   const auto t1 = std::chrono::steady_clock::now();
-  const Belief& belief = result.belief;
+  const Belief& belief = *result.belief;
   const double ms = options_.measure_time ? std::chrono::duration<double, std::milli>(t1 - t0).count() : 0.0;
   tick_ms_.push_back(ms);
   Eigen::Vector4d u = result.command;
   if (manual) u = *manual;
-  u = clamp_control(scene_.robot, u);
+  u = planner_->clamp(u);
 
   record_.observation = in.observation;
   record_.has_estimate = belief.has_estimate;

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "app/sim/drive_planner.hpp"
 #include "app/sim/tick_record.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
-#include "planning/model/holonomic_arm.hpp"
 #include "planning/planners/fault_injection.hpp"
 #include "planning/planners/planner.hpp"
 #include "planning/planners/planner_settings.hpp"
@@ -42,6 +42,8 @@ struct EpisodeOptions {
 // The oracle's rollout runs on `oracle_world`, which must outlive the context's use.
 PlannerContext make_planner_context(const Scene& scene, const World& world, BalloonOnlyWorld& oracle_world);
 
+// The robot is the scene's drive (robot.drive): its planners are Planner<HolonomicArm> or
+// Planner<DifferentialArm>, behind a DrivePlanner.
 class Episode {
  public:
   // Throws std::invalid_argument (listing the names) for an unknown planner.
@@ -60,7 +62,9 @@ class Episode {
 
   // Runs one tick from state t and returns its record: the state t, the observation o(t), the
   // planner's belief and plan, and the control u(t) it applied. With `manual`, that command
-  // (clamped to the limits) replaces the planner's, which still runs for its overlays.
+  // (clamped to the drive's limits: [ax, ay, ddtheta1, ddtheta2] for a holonomic base, [a, alpha,
+  // ddtheta1, ddtheta2] for a differential one) replaces the planner's, which still runs for its
+  // overlays.
   const TickRecord& step(const std::optional<Eigen::Vector4d>& manual = std::nullopt);
 
   // The record of the current state without stepping (at T: the final state, control zero).
@@ -76,7 +80,7 @@ class Episode {
   EpisodeOptions options_;
   std::unique_ptr<World> world_;
   std::unique_ptr<BalloonOnlyWorld> oracle_world_;
-  std::unique_ptr<Planner<HolonomicArm>> planner_;
+  std::unique_ptr<DrivePlanner> planner_;
   std::string planner_name_;
   TickRecord record_;
   std::vector<double> tick_ms_;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "engine/world.hpp"
+#include "planning/model/robot_state.hpp"
 #include "planning/model/types.hpp"
 
 namespace bc {
@@ -40,7 +41,7 @@ struct TickRecord {
   Vec2 goal = Vec2::Zero();        // the goal planned for at T
   std::vector<Vec2> particles;     // predicted final positions (logged only when asked)
   std::vector<Vec2> ee_path;       // planned end-effector path
-  Vec8 robot = Vec8::Zero();       // x(t)
+  RobotState robot = RobotState::Zero(HolonomicArm::kStates);  // x(t): 8 entries, or 9 for a differential base
   Eigen::Vector4d control = Eigen::Vector4d::Zero();  // u(t) applied from this state
   Vec2 ee = Vec2::Zero();          // FK_E(x(t))
   double distance = 0.0;           // |ee - balloon position|
