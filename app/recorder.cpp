@@ -5,9 +5,10 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
+#include "app/contacts_json.hpp"
+#include "app/json_reader.hpp"
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 
@@ -26,14 +27,10 @@ namespace {
 // dump() never throws: invalid UTF-8 in a string is replaced rather than rejected.
 std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
 
-// Non-finite values become null (JSON has no NaN); nlohmann would do the same, but saying so here
-// keeps the format's rule in one place.
-Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 template <typename V>
 Json vec(const V& v) {
   Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(num(v[i]));
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(json_number(v[i]));
   return a;
 }
 
@@ -41,12 +38,6 @@ Json points(const std::vector<Vec2>& ps) {
   Json a = Json::array();
   for (const Vec2& p : ps) a.push_back(vec(p));
   return a;
-}
-
-Json contacts_json(const ContactCounts& c) {
-  return Json{{"base_obstacle", c.base_obstacle}, {"base_wall", c.base_wall},
-              {"base_balloon", c.base_balloon},   {"link_balloon", c.link_balloon},
-              {"balloon_obstacle", c.balloon_obstacle}, {"balloon_wall", c.balloon_wall}};
 }
 
 Json tick_faults_json(const TickFaults& f) {
@@ -65,34 +56,34 @@ Json scene_json(const Scene& s) {
   const ContactMatrix& c = s.contacts;
   return Json{
       {"name", s.name},
-      {"dt", num(s.dt)},
-      {"duration", num(s.duration)},
+      {"dt", json_number(s.dt)},
+      {"duration", json_number(s.duration)},
       {"world", {{"size", vec(s.world_size)}}},
       {"wind",
        {{"center", vec(s.wind.center)},
-        {"phi", num(s.wind.phi)},
-        {"phi_noise", num(s.wind.phi_noise)},
-        {"weights", {{"circular", num(s.wind.w_circular)}, {"central", num(s.wind.w_central)},
-                     {"obstacles", num(s.wind.w_obstacles)}}},
-        {"friction", num(s.wind.friction)},
+        {"phi", json_number(s.wind.phi)},
+        {"phi_noise", json_number(s.wind.phi_noise)},
+        {"weights", {{"circular", json_number(s.wind.w_circular)}, {"central", json_number(s.wind.w_central)},
+                     {"obstacles", json_number(s.wind.w_obstacles)}}},
+        {"friction", json_number(s.wind.friction)},
         {"friction_law", s.wind.friction_law == FrictionLaw::kQuadratic ? "quadratic" : "paper"},
-        {"turbulence", num(s.wind.turbulence)},
-        {"softening", num(s.wind.softening)}}},
+        {"turbulence", json_number(s.wind.turbulence)},
+        {"softening", json_number(s.wind.softening)}}},
       {"obstacles", obstacles},
       {"robot",
        {{"base", vec(s.robot.base)},
         {"joints", vec(s.robot.joints)},
-        {"base_radius", num(s.robot.base_radius)},
+        {"base_radius", json_number(s.robot.base_radius)},
         {"links", vec(s.robot.links)},
-        {"max_base_accel", num(s.robot.max_base_accel)},
-        {"max_joint_accel", num(s.robot.max_joint_accel)},
-        {"gripper", num(s.robot.gripper)}}},
+        {"max_base_accel", json_number(s.robot.max_base_accel)},
+        {"max_joint_accel", json_number(s.robot.max_joint_accel)},
+        {"gripper", json_number(s.robot.gripper)}}},
       {"balloon",
-       {{"radius", num(s.balloon.radius)},
+       {{"radius", json_number(s.balloon.radius)},
         {"start", s.balloon.start ? vec(*s.balloon.start) : Json("random")},
-        {"restitution", num(s.balloon.restitution)}}},
-      {"observation", {{"noise", num(s.observation_noise)}}},
-      {"catch_radius", num(s.catch_radius)},
+        {"restitution", json_number(s.balloon.restitution)}}},
+      {"observation", {{"noise", json_number(s.observation_noise)}}},
+      {"catch_radius", json_number(s.catch_radius)},
       {"contacts",
        {{"base_obstacle", c.base_obstacle}, {"base_wall", c.base_wall}, {"base_balloon", c.base_balloon},
         {"link_balloon", c.link_balloon}, {"balloon_obstacle", c.balloon_obstacle}, {"balloon_wall", c.balloon_wall}}}};
@@ -104,13 +95,13 @@ Json summary_object(const EpisodeSummary& s, bool with_type) {
               {"planner", s.planner},
               {"seed", s.seed},
               {"ticks", s.ticks},
-              {"epsilon", num(s.epsilon)},
+              {"epsilon", json_number(s.epsilon)},
               {"success", s.success},
               {"caught_at", s.caught_at ? Json(*s.caught_at) : Json(nullptr)},
               {"contacts", contacts_json(s.contacts)},
-              {"tick_ms_median", num(s.tick_ms_median)},
-              {"tick_ms_p99", num(s.tick_ms_p99)},
-              {"nees_mean", s.nees_mean ? num(*s.nees_mean) : Json(nullptr)},
+              {"tick_ms_median", json_number(s.tick_ms_median)},
+              {"tick_ms_p99", json_number(s.tick_ms_p99)},
+              {"nees_mean", s.nees_mean ? json_number(*s.nees_mean) : Json(nullptr)},
               {"observations_rejected", s.observations_rejected},
               {"faults", fault_counts_json(s.faults)},
               {"interrupted", s.interrupted}};
@@ -120,308 +111,215 @@ Json summary_object(const EpisodeSummary& s, bool with_type) {
 
 // ---- reading ----------------------------------------------------------------------------------
 
-std::string describe(const Json& j) {
-  switch (j.type()) {
-    case Json::value_t::null: return "null";
-    case Json::value_t::boolean: return "a boolean";
-    case Json::value_t::string: return "a string";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned:
-    case Json::value_t::number_float: return "a number";
-    case Json::value_t::array: return "an array of " + std::to_string(j.size());
-    case Json::value_t::object: return "an object";
-    default: return "an unsupported value";
-  }
-}
-
-// The reader of one line: every accessor checks the type and names the field on failure.
-class Line {
+// A log's problems are LogErrors naming the file and line, worded "wrong type: got X (expected Y)".
+class LineErrors final : public JsonErrors {
  public:
-  Line(const std::string& file, int line, const Json& obj) : file_(file), line_(line), obj_(obj) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
-    throw LogError(file_, line_, field, problem);
-  }
-
-  void keys(std::initializer_list<const char*> required, std::initializer_list<const char*> optional = {}) const {
-    std::set<std::string> known;
-    for (const char* k : required) {
-      known.insert(k);
-      if (!obj_.contains(k)) fail(k, "missing key");
-    }
-    for (const char* k : optional) known.insert(k);
-    for (auto it = obj_.begin(); it != obj_.end(); ++it) {
-      if (!known.count(it.key())) fail(printable(it.key(), 60), "unknown key");
-    }
-  }
-
-  const Json& at(const char* key) const { return obj_.at(key); }
-  bool has(const char* key) const { return obj_.contains(key); }
-
-  // A number, or null for a value that was not finite.
-  double real(const Json& j, const std::string& field) const {
-    if (j.is_null()) return std::numeric_limits<double>::quiet_NaN();
-    if (!j.is_number()) fail(field, "wrong type: got " + describe(j) + " (expected a number)");
-    return j.get<double>();
-  }
-  double real(const char* key) const { return real(at(key), key); }
-
-  double finite_real(const char* key) const {
-    const double v = real(key);
-    if (!std::isfinite(v)) fail(key, "not a finite number");
-    return v;
-  }
-
-  long long integer(const Json& j, const std::string& field, long long lo, long long hi) const {
-    long long v = 0;
-    if (j.is_number_unsigned()) {
-      const auto u = j.get<std::uint64_t>();
-      if (u > static_cast<std::uint64_t>(hi)) fail(field, "out of range: " + std::to_string(u));
-      v = static_cast<long long>(u);
-    } else if (j.is_number_integer()) {
-      v = j.get<long long>();
-    } else {
-      fail(field, "wrong type: got " + describe(j) + " (expected a whole number)");
-    }
-    if (v < lo || v > hi) {
-      fail(field, "out of range: " + std::to_string(v) + " (expected " + std::to_string(lo) + " to " +
-                      std::to_string(hi) + ")");
-    }
-    return v;
-  }
-  int integer(const char* key, long long lo, long long hi) const { return static_cast<int>(integer(at(key), key, lo, hi)); }
-
-  std::uint64_t unsigned64(const char* key) const {
-    const Json& j = at(key);
-    if (!j.is_number_unsigned()) fail(key, "wrong type: got " + describe(j) + " (expected a whole number >= 0)");
-    return j.get<std::uint64_t>();
-  }
-
-  bool boolean(const Json& j, const std::string& field) const {
-    if (!j.is_boolean()) fail(field, "wrong type: got " + describe(j) + " (expected true or false)");
-    return j.get<bool>();
-  }
-  bool boolean(const char* key) const { return boolean(at(key), key); }
-
-  std::string text(const char* key) const {
-    const Json& j = at(key);
-    if (!j.is_string()) fail(key, "wrong type: got " + describe(j) + " (expected a string)");
-    return j.get<std::string>();
-  }
-
-  template <int N>
-  Eigen::Matrix<double, N, 1> vector(const Json& j, const std::string& field) const {
-    if (!j.is_array() || j.size() != static_cast<std::size_t>(N)) {
-      fail(field, "wrong type: got " + describe(j) + " (expected an array of " + std::to_string(N) + " numbers)");
-    }
-    Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; i < N; ++i) v[i] = real(j[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]");
-    return v;
-  }
-  template <int N>
-  Eigen::Matrix<double, N, 1> vector(const char* key) const { return vector<N>(at(key), key); }
-
-  std::vector<Vec2> points(const char* key) const {
-    const Json& j = at(key);
-    if (!j.is_array()) fail(key, "wrong type: got " + describe(j) + " (expected an array of [x, y])");
-    std::vector<Vec2> out;
-    out.reserve(j.size());
-    for (std::size_t i = 0; i < j.size(); ++i) out.push_back(vector<2>(j[i], std::string(key) + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  ContactCounts contacts(const char* key) const {
-    const Json& j = at(key);
-    if (!j.is_object()) fail(key, "wrong type: got " + describe(j) + " (expected an object of counts)");
-    Line sub(file_, line_, j);
-    const std::string k = key;
-    try {
-      sub.keys({"base_obstacle", "base_wall", "base_balloon", "link_balloon", "balloon_obstacle", "balloon_wall"});
-    } catch (const LogError& e) {
-      fail(k + "." + e.field, e.problem);
-    }
-    constexpr long long kMax = std::numeric_limits<int>::max();
-    ContactCounts c;
-    c.base_obstacle = static_cast<int>(integer(j.at("base_obstacle"), k + ".base_obstacle", 0, kMax));
-    c.base_wall = static_cast<int>(integer(j.at("base_wall"), k + ".base_wall", 0, kMax));
-    c.base_balloon = static_cast<int>(integer(j.at("base_balloon"), k + ".base_balloon", 0, kMax));
-    c.link_balloon = static_cast<int>(integer(j.at("link_balloon"), k + ".link_balloon", 0, kMax));
-    c.balloon_obstacle = static_cast<int>(integer(j.at("balloon_obstacle"), k + ".balloon_obstacle", 0, kMax));
-    c.balloon_wall = static_cast<int>(integer(j.at("balloon_wall"), k + ".balloon_wall", 0, kMax));
-    return c;
-  }
-
-  // The object `key` with exactly the keys `names`, as a Line; a wrong key is named `key.name`.
-  Line object(const char* key, std::initializer_list<const char*> names) const {
-    const Json& j = at(key);
-    if (!j.is_object()) fail(key, "wrong type: got " + describe(j) + " (expected an object)");
-    Line sub(file_, line_, j);
-    try {
-      sub.keys(names);
-    } catch (const LogError& e) {
-      fail(std::string(key) + "." + e.field, e.problem);
-    }
-    return sub;
-  }
-
-  TickFaults tick_faults(const char* key) const {
-    const Line sub = object(key, {"observation_rejected", "covariance_repairs", "solver_failed", "solver_converged"});
-    const std::string k = std::string(key) + ".";
-    TickFaults f;
-    f.observation_rejected = boolean(sub.at("observation_rejected"), k + "observation_rejected");
-    f.covariance_repairs = static_cast<int>(
-        integer(sub.at("covariance_repairs"), k + "covariance_repairs", 0, std::numeric_limits<int>::max()));
-    f.solver_failed = boolean(sub.at("solver_failed"), k + "solver_failed");
-    f.solver_converged = boolean(sub.at("solver_converged"), k + "solver_converged");
-    return f;
-  }
-
-  FaultCounts fault_counts(const char* key) const {
-    const Line sub =
-        object(key, {"observations_rejected", "covariance_repairs", "solver_failures", "solver_not_converged"});
-    const std::string k = std::string(key) + ".";
-    constexpr long long kMax = std::numeric_limits<int>::max();
-    FaultCounts f;
-    f.observations_rejected = static_cast<int>(integer(sub.at("observations_rejected"), k + "observations_rejected", 0, kMax));
-    f.covariance_repairs = static_cast<int>(integer(sub.at("covariance_repairs"), k + "covariance_repairs", 0, kMax));
-    f.solver_failures = static_cast<int>(integer(sub.at("solver_failures"), k + "solver_failures", 0, kMax));
-    f.solver_not_converged = static_cast<int>(integer(sub.at("solver_not_converged"), k + "solver_not_converged", 0, kMax));
-    return f;
-  }
+  LineErrors(const std::string& file, int line) : file_(file), line_(line) {}
 
  private:
+  void throw_for(const JsonProblem& p) const override { throw LogError(file_, line_, p.field, text(p)); }
+  static std::string text(const JsonProblem& p) {
+    switch (p.kind) {
+      case JsonProblem::Kind::kMissing: return "missing key";
+      case JsonProblem::Kind::kUnknownKey: return "unknown key";
+      case JsonProblem::Kind::kWrongType: return "wrong type: got " + p.got + " (expected " + p.expected + ")";
+      case JsonProblem::Kind::kOutOfRange:
+        return "out of range: " + p.got +
+               (p.range ? " (expected " + std::to_string(p.range->first) + " to " + std::to_string(p.range->second) + ")"
+                        : std::string());
+      case JsonProblem::Kind::kInvalid: break;
+    }
+    return p.message;
+  }
   const std::string& file_;
   int line_;
-  const Json& obj_;
 };
+
+using In = JsonReader<Json>;
+
+double finite_number(const In& in) {
+  const double v = in.number_or_nan();
+  if (!std::isfinite(v)) in.fail(in.path(), "not a finite number");
+  return v;
+}
+
+int count(const In& in) { return static_cast<int>(in.integer(0, std::numeric_limits<int>::max())); }
+
+template <int N>
+Eigen::Matrix<double, N, 1> read_vector(const In& in) {
+  if (!in.value().is_array() || in.value().size() != static_cast<std::size_t>(N)) {
+    in.wrong_type("an array of " + std::to_string(N) + " numbers");
+  }
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = in.item(static_cast<std::size_t>(i)).number_or_nan();
+  return v;
+}
+
+std::vector<Vec2> read_points(const In& in) {
+  if (!in.value().is_array()) in.wrong_type("an array of [x, y]");
+  std::vector<Vec2> out;
+  out.reserve(in.value().size());
+  for (std::size_t i = 0; i < in.value().size(); ++i) out.push_back(read_vector<2>(in.item(i)));
+  return out;
+}
+
+// The log refuses keys other than the six.
+ContactCounts read_contacts(const In& in) {
+  if (!in.value().is_object()) in.wrong_type("an object of counts");
+  in.keys(contact_count_names());
+  return read_contact_counts(in);
+}
+
+// The object `key` of `in` with exactly the keys `names`.
+In object(const In& in, const char* key, std::initializer_list<const char*> names) {
+  const In sub = in.at(key);
+  if (!sub.value().is_object()) sub.wrong_type("an object");
+  sub.keys(names);
+  return sub;
+}
+
+TickFaults read_tick_faults(const In& in) {
+  const In sub = object(in, "faults", {"observation_rejected", "covariance_repairs", "solver_failed", "solver_converged"});
+  TickFaults f;
+  f.observation_rejected = sub.at("observation_rejected").boolean();
+  f.covariance_repairs = count(sub.at("covariance_repairs"));
+  f.solver_failed = sub.at("solver_failed").boolean();
+  f.solver_converged = sub.at("solver_converged").boolean();
+  return f;
+}
+
+FaultCounts read_fault_counts(const In& in) {
+  const In sub =
+      object(in, "faults", {"observations_rejected", "covariance_repairs", "solver_failures", "solver_not_converged"});
+  FaultCounts f;
+  f.observations_rejected = count(sub.at("observations_rejected"));
+  f.covariance_repairs = count(sub.at("covariance_repairs"));
+  f.solver_failures = count(sub.at("solver_failures"));
+  f.solver_not_converged = count(sub.at("solver_not_converged"));
+  return f;
+}
 
 constexpr long long kMaxTicks = 10'000'000;  // the scene loader's own limit
 
-RecordingHeader read_header(const Line& in, const std::string& file, int line) {
+RecordingHeader read_header(const In& in, const std::string& file, int line) {
   in.keys({"type", "format", "version", "command", "scene", "scene_yaml", "planner", "seed", "dt", "ticks",
            "phi_told", "phi_true", "particles"});
-  const int format = in.integer("format", 0, std::numeric_limits<int>::max());
+  const int format = static_cast<int>(in.at("format").integer(0, std::numeric_limits<int>::max()));
   if (format != kRecordingFormat) {
     in.fail("format", "unsupported format " + std::to_string(format) + " (expected " +
                           std::to_string(kRecordingFormat) + ")");
   }
   RecordingHeader h;
-  h.version = in.text("version");
-  h.command = in.text("command");
-  if (!in.at("scene").is_object()) in.fail("scene", "wrong type: got " + describe(in.at("scene")) + " (expected an object)");
+  h.version = in.at("version").text();
+  h.command = in.at("command").text();
+  if (!in.at("scene").value().is_object()) in.at("scene").wrong_type("an object");
   try {
-    h.scene = parse_scene(in.text("scene_yaml"), file + ":" + std::to_string(line) + ": scene_yaml");
+    h.scene = parse_scene(in.at("scene_yaml").text(), file + ":" + std::to_string(line) + ": scene_yaml");
   } catch (const SceneError& e) {
     in.fail("scene_yaml", std::string("invalid scene: ") + e.what());
   }
-  const Json& planner = in.at("planner");
-  if (!planner.is_object()) in.fail("planner", "wrong type: got " + describe(planner) + " (expected an object)");
   {
-    Line p(file, line, planner);
-    try {
-      p.keys({"name", "settings"});
-      h.planner = p.text("name");
-    } catch (const LogError& e) {
-      in.fail("planner." + e.field, e.problem);
-    }
-    if (!planner.at("settings").is_object()) in.fail("planner.settings", "wrong type (expected an object)");
-    h.planner_settings_json = dump(planner.at("settings"));
+    const In planner = object(in, "planner", {"name", "settings"});
+    h.planner = planner.at("name").text();
+    const Json& settings = planner.at("settings").value();
+    if (!settings.is_object()) in.fail("planner.settings", "wrong type (expected an object)");
+    h.planner_settings_json = dump(settings);
   }
-  h.seed = in.unsigned64("seed");
+  h.seed = in.at("seed").unsigned64();
   // dt and ticks repeat the scene's for readers that do not parse it; they must agree.
-  const double dt = in.finite_real("dt");
+  const double dt = finite_number(in.at("dt"));
   if (dt != h.scene.dt) in.fail("dt", "does not match the scene's dt");
-  const int ticks = in.integer("ticks", 1, kMaxTicks);
+  const int ticks = static_cast<int>(in.at("ticks").integer(1, kMaxTicks));
   if (ticks != h.scene.ticks()) in.fail("ticks", "does not match the scene's duration / dt");
-  h.phi_told = in.real("phi_told");
-  h.phi_true = in.real("phi_true");
-  h.particles = in.boolean("particles");
+  h.phi_told = in.at("phi_told").number_or_nan();
+  h.phi_true = in.at("phi_true").number_or_nan();
+  h.particles = in.at("particles").boolean();
   return h;
 }
 
-TickRecord read_tick(const Line& in, const RecordingHeader& h) {
+TickRecord read_tick(const In& in, const RecordingHeader& h) {
   in.keys({"type", "tick", "t", "planner", "mode", "balloon", "observation", "estimate", "cov", "goal", "plan",
            "robot", "control", "ee", "distance", "caught", "contacts", "tick_ms"},
           {"particles", "faults"});
   TickRecord r;
-  r.tick = in.integer("tick", 0, kMaxTicks);
-  r.t = in.real("t");
-  r.planner = in.text("planner");
-  r.mode = in.text("mode");
+  r.tick = static_cast<int>(in.at("tick").integer(0, kMaxTicks));
+  r.t = in.at("t").number_or_nan();
+  r.planner = in.at("planner").text();
+  r.mode = in.at("mode").text();
   if (r.mode != "auto" && r.mode != "manual") in.fail("mode", "'" + printable(r.mode, 60) + "' (expected auto or manual)");
-  r.balloon = in.vector<4>("balloon");
-  r.observation = in.vector<4>("observation");
-  const Json& est = in.at("estimate");
-  const Json& cov = in.at("cov");
+  r.balloon = read_vector<4>(in.at("balloon"));
+  r.observation = read_vector<4>(in.at("observation"));
+  const In est = in.at("estimate");
+  const In cov = in.at("cov");
   if (est.is_null() != cov.is_null()) in.fail(est.is_null() ? "cov" : "estimate", "estimate and cov must both be null or both set");
   if (!est.is_null()) {
     r.has_estimate = true;
-    r.estimate = in.vector<4>("estimate");
-    if (!cov.is_array() || cov.size() != 4) in.fail("cov", "wrong type: got " + describe(cov) + " (expected 4 rows of 4 numbers)");
-    for (int i = 0; i < 4; ++i) {
-      r.cov.row(i) = in.vector<4>(cov[static_cast<std::size_t>(i)], "cov[" + std::to_string(i) + "]").transpose();
-    }
+    r.estimate = read_vector<4>(est);
+    if (!cov.value().is_array() || cov.value().size() != 4) cov.wrong_type("4 rows of 4 numbers");
+    for (int i = 0; i < 4; ++i) r.cov.row(i) = read_vector<4>(cov.item(static_cast<std::size_t>(i))).transpose();
   }
-  r.goal = in.vector<2>("goal");
+  r.goal = read_vector<2>(in.at("goal"));
   if (in.has("particles")) {
     if (!h.particles) in.fail("particles", "present although the header says particles: false");
-    r.particles = in.points("particles");
+    r.particles = read_points(in.at("particles"));
   } else if (h.particles) {
     in.fail("particles", "missing key (the header says particles: true)");
   }
-  r.ee_path = in.points("plan");
-  r.robot = in.vector<8>("robot");
-  r.control = in.vector<4>("control");
-  r.ee = in.vector<2>("ee");
-  r.distance = in.real("distance");
-  r.caught = in.boolean("caught");
-  r.contacts = in.contacts("contacts");
-  r.tick_ms = in.real("tick_ms");
-  if (in.has("faults")) r.faults = in.tick_faults("faults");
+  r.ee_path = read_points(in.at("plan"));
+  r.robot = read_vector<8>(in.at("robot"));
+  r.control = read_vector<4>(in.at("control"));
+  r.ee = read_vector<2>(in.at("ee"));
+  r.distance = in.at("distance").number_or_nan();
+  r.caught = in.at("caught").boolean();
+  r.contacts = read_contacts(in.at("contacts"));
+  r.tick_ms = in.at("tick_ms").number_or_nan();
+  if (in.has("faults")) r.faults = read_tick_faults(in);
   r.phi_told = h.phi_told;
   r.phi_true = h.phi_true;
   return r;
 }
 
-EpisodeSummary read_summary(const Line& in) {
+EpisodeSummary read_summary(const In& in) {
   in.keys({"type", "scene", "planner", "seed", "ticks", "epsilon", "success", "caught_at", "contacts",
            "tick_ms_median", "tick_ms_p99", "nees_mean", "observations_rejected", "interrupted"},
           {"faults"});
   EpisodeSummary s;
-  s.scene = in.text("scene");
-  s.planner = in.text("planner");
-  s.seed = in.unsigned64("seed");
-  s.ticks = in.integer("ticks", 0, kMaxTicks);
-  s.epsilon = in.real("epsilon");
-  s.success = in.boolean("success");
-  if (!in.at("caught_at").is_null()) s.caught_at = in.integer("caught_at", 0, kMaxTicks);
-  s.contacts = in.contacts("contacts");
-  s.tick_ms_median = in.real("tick_ms_median");
-  s.tick_ms_p99 = in.real("tick_ms_p99");
-  if (!in.at("nees_mean").is_null()) s.nees_mean = in.real("nees_mean");
-  s.observations_rejected = in.integer("observations_rejected", 0, std::numeric_limits<int>::max());
+  s.scene = in.at("scene").text();
+  s.planner = in.at("planner").text();
+  s.seed = in.at("seed").unsigned64();
+  s.ticks = static_cast<int>(in.at("ticks").integer(0, kMaxTicks));
+  s.epsilon = in.at("epsilon").number_or_nan();
+  s.success = in.at("success").boolean();
+  if (const In caught_at = in.at("caught_at"); !caught_at.is_null()) {
+    s.caught_at = static_cast<int>(caught_at.integer(0, kMaxTicks));
+  }
+  s.contacts = read_contacts(in.at("contacts"));
+  s.tick_ms_median = in.at("tick_ms_median").number_or_nan();
+  s.tick_ms_p99 = in.at("tick_ms_p99").number_or_nan();
+  if (const In nees = in.at("nees_mean"); !nees.is_null()) s.nees_mean = nees.number();
+  s.observations_rejected = count(in.at("observations_rejected"));
   if (in.has("faults")) {
-    s.faults = in.fault_counts("faults");
+    s.faults = read_fault_counts(in);
     if (s.faults.observations_rejected != s.observations_rejected) {
       in.fail("faults.observations_rejected", "does not match observations_rejected");
     }
   } else {
     s.faults.observations_rejected = s.observations_rejected;  // a log older than the key
   }
-  s.interrupted = in.boolean("interrupted");
+  s.interrupted = in.at("interrupted").boolean();
   return s;
 }
 
-KeyEvent read_event(const Line& in, int tick_lines) {
+KeyEvent read_event(const In& in, int tick_lines) {
   in.keys({"type", "tick", "key", "action"});
   KeyEvent e;
-  e.tick = in.integer("tick", 0, kMaxTicks);
+  e.tick = static_cast<int>(in.at("tick").integer(0, kMaxTicks));
   if (e.tick != tick_lines) {
     in.fail("tick", std::to_string(e.tick) + " (expected " + std::to_string(tick_lines) +
                         ", the tick of the next tick line: an event comes just before it)");
   }
-  e.key = in.text("key");
-  e.action = in.text("action");
+  e.key = in.at("key").text();
+  e.action = in.at("action").text();
   return e;
 }
 
@@ -449,10 +347,10 @@ std::string header_line(const RecordingHeader& h) {
                    {"scene_yaml", scene_to_yaml(h.scene)},
                    {"planner", {{"name", h.planner}, {"settings", settings}}},
                    {"seed", h.seed},
-                   {"dt", num(h.scene.dt)},
+                   {"dt", json_number(h.scene.dt)},
                    {"ticks", h.scene.ticks()},
-                   {"phi_told", num(h.phi_told)},
-                   {"phi_true", num(h.phi_true)},
+                   {"phi_told", json_number(h.phi_told)},
+                   {"phi_true", json_number(h.phi_true)},
                    {"particles", h.particles}});
 }
 
@@ -460,7 +358,7 @@ std::string tick_line(const TickRecord& r, bool particles) {
   Json j;
   j["type"] = "tick";
   j["tick"] = r.tick;
-  j["t"] = num(r.t);
+  j["t"] = json_number(r.t);
   j["planner"] = r.planner;
   j["mode"] = r.mode;
   j["balloon"] = vec(r.balloon);
@@ -480,10 +378,10 @@ std::string tick_line(const TickRecord& r, bool particles) {
   j["robot"] = vec(r.robot);
   j["control"] = vec(r.control);
   j["ee"] = vec(r.ee);
-  j["distance"] = num(r.distance);
+  j["distance"] = json_number(r.distance);
   j["caught"] = r.caught;
   j["contacts"] = contacts_json(r.contacts);
-  j["tick_ms"] = num(r.tick_ms);
+  j["tick_ms"] = json_number(r.tick_ms);
   j["faults"] = tick_faults_json(r.faults);
   return dump(j);
 }
@@ -547,10 +445,10 @@ Recording parse_log(const std::string& text, const std::string& file) {
     } catch (const std::exception& e) {
       throw LogError(file, line_no, "(json)", printable(e.what(), 160));
     }
-    if (!j.is_object()) throw LogError(file, line_no, "(line)", "got " + describe(j) + " (expected a JSON object)");
-    const Line in(file, line_no, j);
-    if (!j.contains("type")) in.fail("type", "missing key");
-    const std::string type = in.text("type");
+    if (!j.is_object()) throw LogError(file, line_no, "(line)", "got " + describe_json(j) + " (expected a JSON object)");
+    const LineErrors errors(file, line_no);
+    const In in(j, errors);
+    const std::string type = in.at("type").text();
     try {
       if (!have_header) {
         if (type != "header") in.fail("type", "'" + printable(type, 60) + "' on the first line (expected header)");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "app/eval/eval_files.hpp"
+#include "app/eval/result_json.hpp"
 #include "app/eval/stats.hpp"
 #include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"

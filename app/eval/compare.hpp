@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "app/eval/eval.hpp"
+#include "app/eval/result.hpp"
 
 namespace bc {
 namespace eval {

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "app/eval/eval.hpp"
+#include "app/eval/result.hpp"
 
 namespace bc::eval {
 

@@ -7,7 +7,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "app/eval/eval.hpp"
+#include "app/eval/result.hpp"
 
 namespace bc::eval {
 

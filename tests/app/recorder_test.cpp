@@ -236,6 +236,13 @@ TEST(Recorder, MalformedLinesNameTheirFileLineAndField) {
             "t.jsonl:4: tick: 5 (expected 2, the ticks are consecutive from 0)");
   EXPECT_EQ(edit(2, [](auto& j) { j["contacts"]["base_wall"] = -1; }),
             "t.jsonl:2: contacts.base_wall: out of range: -1 (expected 0 to 2147483647)");
+  EXPECT_EQ(edit(2, [](auto& j) { j["contacts"]["base_wall"] = 2147483648u; }),
+            "t.jsonl:2: contacts.base_wall: out of range: 2147483648");
+  EXPECT_EQ(edit(2, [](auto& j) { j["contacts"]["pair"] = 0; }), "t.jsonl:2: contacts.pair: unknown key");
+  EXPECT_EQ(edit(2, [](auto& j) { j["faults"]["solver_failed"] = 1; }),
+            "t.jsonl:2: faults.solver_failed: wrong type: got a number (expected true or false)");
+  EXPECT_EQ(edit(3, [](auto& j) { j["cov"][1] = nullptr; }),  // tick 1 has an estimate
+            "t.jsonl:3: cov[1]: wrong type: got null (expected an array of 4 numbers)");
   EXPECT_EQ(edit(1, [](auto& j) { j["format"] = 99; }), "t.jsonl:1: format: unsupported format 99 (expected 1)");
   EXPECT_NE(edit(1, [](auto& j) { j["scene_yaml"] = "dt: [1"; }).find("t.jsonl:1: scene_yaml: invalid scene: "),
             std::string::npos);

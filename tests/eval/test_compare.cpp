@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "app/eval/compare.hpp"
+#include "app/eval/result_json.hpp"
 
 namespace bc {
 namespace {

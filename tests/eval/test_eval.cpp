@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -14,6 +15,10 @@
 #include "app/eval/eval.hpp"
 #include "app/eval/paper_table.hpp"
 #include "app/eval/plot.hpp"
+#include "app/eval/report.hpp"
+#include "app/eval/result_csv.hpp"
+#include "app/eval/result_json.hpp"
+#include "app/eval/runner.hpp"
 #include "app/sim/episode.hpp"
 #include "engine/scene.hpp"
 
@@ -470,6 +475,37 @@ EvalResult fake_shard(int index, int count) {
       r.detail.push_back(d);
     }
   return r;
+}
+
+// The eval JSON's reader names the broken field by its place and says what it expected.
+TEST(EvalJson, ABrokenFieldIsNamedWithWhatWasExpected) {
+  const nlohmann::json good = nlohmann::json::parse(to_json_text(fake_shard(0, 2)));
+  auto error_of = [&](const std::function<void(nlohmann::json&)>& edit) -> std::string {
+    nlohmann::json j = good;
+    edit(j);
+    try {
+      parse_result(j.dump(), "s.json");
+      return "";
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+  };
+  EXPECT_EQ(error_of([](nlohmann::json&) {}), "");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][1]["eps"] = "far"; }),
+            "s.json: trials_detail[1].eps: expected a number");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][2]["nees_mean"] = true; }),
+            "s.json: trials_detail[2].nees_mean: expected a number or null");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][0]["contacts"].erase("base_wall"); }),
+            "s.json: trials_detail[0].contacts.base_wall: missing (not an evaluation JSON of docs/eval-format.md?)");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][3]["trial"] = 4; }),
+            "s.json: trials_detail[3].trial: out of range");  // trials 0..3
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["shard"]["count"] = 0; }),
+            "s.json: shard.count: out of range [1, 10000000]");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["shard"] = 3; }), "s.json: shard: expected an object");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["seed"] = -7; }), "s.json: seed: expected a whole number >= 0");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["interrupted"] = "no"; }), "s.json: interrupted: expected true or false");
+  // Keys beside the six contact counts are passed over (a later version may count more pairs).
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][0]["contacts"]["link_wall"] = 1; }), "");
 }
 
 class Merge : public ::testing::Test {

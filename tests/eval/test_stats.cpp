@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "app/eval/eval.hpp"
+#include "app/eval/result.hpp"
+#include "app/eval/runner.hpp"
 #include "app/eval/stats.hpp"
 
 namespace bc::eval {
