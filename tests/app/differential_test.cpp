@@ -216,9 +216,9 @@ TEST(DifferentialLog, ARobotOfTheOtherDrivesSizeOrAnUnknownDriveIsRefused) {
             "d.jsonl:3: robot: wrong type: got an array of 8 (expected an array of 9 numbers)");
   EXPECT_EQ(edited(1, [](auto& j) { j["drive"] = "sideways"; }),
             "d.jsonl:1: drive: 'sideways' (expected differential, or no key for a holonomic base)");
-  // Without the header's drive the scene is holonomic: its 9 numbers are one too many.
+  // The header's drive repeats the scene's (scene_yaml): the two must agree.
   EXPECT_EQ(edited(1, [](auto& j) { j.erase("drive"); }),
-            "d.jsonl:2: robot: wrong type: got an array of 9 (expected an array of 8 numbers)");
+            "d.jsonl:1: drive: missing key (the scene's robot.drive is differential)");
 }
 
 TEST(DifferentialReplay, ALogOfADifferentialEpisodeReplaysFrameForFrame) {
