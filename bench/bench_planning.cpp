@@ -66,7 +66,7 @@ void time_over_states(benchmark::State& state, const Scene& scene, F f) {
 void BM_WindAccel(benchmark::State& state) {
   const Scene scene = paper_scene();
   const WindField field = make_wind_field(scene);
-  time_over_states(state, scene, [&](const Vec4& z) { return wind_accel(field, scene.wind.phi, z); });
+  time_over_states(state, scene, [&](const Vec4& z) { return wind_accel(field, scene.obstacles, scene.wind.phi, z); });
 }
 BENCHMARK(BM_WindAccel);
 
@@ -74,7 +74,8 @@ BENCHMARK(BM_WindAccel);
 void BM_WindAccelJacobian(benchmark::State& state) {
   const Scene scene = paper_scene();
   const WindField field = make_wind_field(scene);
-  time_over_states(state, scene, [&](const Vec4& z) { return wind_accel_jacobian(field, scene.wind.phi, z); });
+  time_over_states(state, scene,
+                   [&](const Vec4& z) { return wind_accel_jacobian(field, scene.obstacles, scene.wind.phi, z); });
 }
 BENCHMARK(BM_WindAccelJacobian);
 

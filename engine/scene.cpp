@@ -24,7 +24,6 @@ WindField make_wind_field(const Scene& scene) {
   f.friction = scene.wind.friction;
   f.friction_law = scene.wind.friction_law;
   f.softening = scene.wind.softening;
-  for (const Rect& r : scene.obstacles) f.obstacle_centers.push_back(r.center);
   return f;
 }
 

@@ -64,7 +64,8 @@ struct Scene {
 // The paper's scene (assets/scenes/paper.yaml), built in code for tests and benchmarks.
 Scene paper_scene();
 
-// The pieces of the scene that the robot's model uses.
+// The pieces of the scene that the robot's model uses. The field holds no obstacles: the wind
+// disperses from the scene's obstacles, which make_balloon_map puts in the map.
 WindField make_wind_field(const Scene& scene);
 BalloonMap make_balloon_map(const Scene& scene);
 

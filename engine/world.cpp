@@ -13,6 +13,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "planning/model/differential_arm.hpp"
 #include "planning/model/holonomic_arm.hpp"
@@ -150,6 +151,7 @@ class BalloonStage {
   BalloonStage(const Scene& scene, b2ContactListener* listener)
       : world_(b2Vec2(0.0f, 0.0f)),
         field_(make_wind_field(scene)),
+        obstacles_(scene.obstacles),
         masks_(collision_masks(scene.contacts)),
         dt_(static_cast<float>(scene.dt)),
         balloon_radius_(scene.balloon.radius),
@@ -158,7 +160,7 @@ class BalloonStage {
     world_.SetAllowSleeping(false);
     world_.SetContactListener(listener);
     add_walls(scene.world_size);
-    for (const Rect& r : scene.obstacles) add_obstacle(r);
+    for (const Rect& r : obstacles_) add_obstacle(r);
     const Vec2 centre = 0.5 * scene.world_size;
     reset_balloon(Vec4(centre.x(), centre.y(), 0.0, 0.0));
   }
@@ -210,7 +212,7 @@ class BalloonStage {
 
   // The wind's force for this tick: F = m a(z) at the body's current state, under wind strength phi.
   void push_balloon(double phi) {
-    const Vec2 a = wind_accel(field_, phi, balloon_state());
+    const Vec2 a = wind_accel(field_, obstacles_, phi, balloon_state());
     balloon_->ApplyForceToCenter(to_b2(static_cast<double>(kBalloonMass) * a), /*wake=*/true);
   }
 
@@ -261,6 +263,7 @@ class BalloonStage {
 
   b2World world_;
   WindField field_;
+  std::vector<Rect> obstacles_;  // the scene's: Box2D bodies, and the sources the wind disperses from
   Masks masks_;
   float dt_;
   double balloon_radius_;

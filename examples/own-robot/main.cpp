@@ -220,8 +220,8 @@ int main(int argc, char** argv) try {
   bc::BalloonMap map;
   wind.center = Vec2(3.0, 3.0);
   map.world_size = Vec2(6.0, 6.0);
+  // The obstacles, given once: the balloon bounces off them and the wind disperses from their centres.
   for (const Vec2& c : {Vec2(2, 2), Vec2(4, 2), Vec2(2, 4), Vec2(4, 4)}) {
-    wind.obstacle_centers.push_back(c);
     map.obstacles.push_back(bc::Rect{c, Vec2(0.4, 0.4)});
   }
   const bc::BalloonModel world(wind, map, robot.dt);

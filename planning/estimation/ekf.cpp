@@ -12,14 +12,15 @@ namespace bc {
 namespace {
 
 // Hessians of a_k (k = 0, 1) with respect to the state [z] or [z, phi], by central differences of
-// the analytic Jacobian (a is linear in phi, so its phi column is exact).
+// the analytic Jacobian (a is linear in phi, so its phi column is exact), under the model's field
+// dispersed from its map's obstacles.
 template <int N>
-std::array<Eigen::Matrix<double, N, N>, 2> accel_hessians(const WindField& f, const Vec4& z,
+std::array<Eigen::Matrix<double, N, N>, 2> accel_hessians(const BalloonModel& model, const Vec4& z,
                                                           double phi, double h) {
   using Mat = Eigen::Matrix<double, N, N>;
   using Jac = Eigen::Matrix<double, 2, N>;
   auto jac = [&](const Vec4& zz, double pp) {
-    const WindJacobian J = wind_accel_jacobian(f, pp, zz);
+    const WindJacobian J = wind_accel_jacobian(model.field(), model.map().obstacles, pp, zz);
     Jac out;
     out.template leftCols<4>() = J.dz;
     if constexpr (N == 5) out.col(4) = J.dphi;
@@ -82,7 +83,7 @@ void BalloonProcess<N>::predict(const State& x, const Cov& P, State& x_next, Cov
   // of z'_i. Here z' = [p + dt^2 a + ..., v + dt a], so H_i is dt^2 or dt times the Hessian of a.
   Vec4 zs = model.step_smooth(z, ph);
   if (settings.second_order) {
-    const auto Ha = accel_hessians<N>(model.field(), z, ph, settings.hessian_step);
+    const auto Ha = accel_hessians<N>(model, z, ph, settings.hessian_step);
     const double scale[4] = {dt * dt, dt * dt, dt, dt};
     const int axis[4] = {0, 1, 0, 1};
     const Cov HP[2] = {Ha[0] * P, Ha[1] * P};

@@ -49,7 +49,7 @@ BalloonModel::BalloonModel(const WindField& field, const BalloonMap& map, double
 }
 
 Vec4 BalloonModel::step_smooth(const Vec4& z, double phi) const {
-  const Vec2 a = wind_accel(field_, phi, z);
+  const Vec2 a = wind_accel(field_, map_.obstacles, phi, z);
   const double vx = z[2] + a.x() * dt_;
   const double vy = z[3] + a.y() * dt_;
   return Vec4(z[0] + vx * dt_, z[1] + vy * dt_, vx, vy);
@@ -62,7 +62,7 @@ Vec4 BalloonModel::step(const Vec4& z, double phi, BalloonContacts* contacts) co
 }
 
 BalloonStepJacobian BalloonModel::jacobian(const Vec4& z, double phi) const {
-  const WindJacobian J = wind_accel_jacobian(field_, phi, z);
+  const WindJacobian J = wind_accel_jacobian(field_, map_.obstacles, phi, z);
   // v' = v + dt a(z):  d v'/d z = [0 I] + dt da/dz;   p' = p + dt v':  d p'/d z = [I 0] + dt dv'/dz.
   Mat24 dv = dt_ * J.dz;
   dv(0, 2) += 1.0;
@@ -260,8 +260,8 @@ BC_BATCH_INLINE void BalloonModel::step_chunk(double* x, double* y, double* vx, 
       DX[i] = 0.0;
       DY[i] = 0.0;
     }
-    for (const Vec2& o : f.obstacle_centers) {
-      const double ox = o.x(), oy = o.y();
+    for (const Rect& o : map_.obstacles) {  // the dispersion's sources, as in wind_base_accel
+      const double ox = o.center.x(), oy = o.center.y();
       BC_SIMD
       for (int i = 0; i < C; ++i) {
         const double dx = X[i] - ox;

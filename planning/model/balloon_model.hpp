@@ -1,6 +1,7 @@
 #pragma once
 // The robot's contact-aware model g of the balloon (the paper's environment dynamics, with the map M):
-// one tick of semi-implicit Euler under the shared wind field (planning/model/wind_field.hpp),
+// one tick of semi-implicit Euler under the shared wind field (planning/model/wind_field.hpp, its
+// dispersion from the centres of the map's obstacles),
 //   v' = v + a(z | phi) dt,   p' = p + v' dt,
 // then the balloon circle (radius r) is resolved against the walls on the borders of [0, W] x [0, H]
 // and the obstacle rectangles (closest point of the box to the centre): a circle that penetrates is
@@ -108,7 +109,8 @@ class BalloonModel {
   BalloonMap map_;
   double dt_ = 0.1;
   BatchKernel kernel_ = BatchKernel::kBaseline;
-  // Obstacle boxes as bounds, and the centres the dispersion field pushes from, unpacked once.
+  // The map's obstacle boxes as bounds, unpacked once for the contacts (the wind disperses from the
+  // centres of map_.obstacles).
   struct Box {
     double lo_x, lo_y, hi_x, hi_y;
   };

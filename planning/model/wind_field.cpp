@@ -81,23 +81,24 @@ Vec2 friction_accel(const Vec2& v, double mu, FrictionLaw law) {
   return -mu * v.norm() * v;
 }
 
-Vec2 wind_base_accel(const WindField& f, double phi, const Vec2& p) {
+Vec2 wind_base_accel(const WindField& f, const std::vector<Rect>& obstacles, double phi, const Vec2& p) {
   const Vec2 dc = p - f.center;
   Vec2 disperse = Vec2::Zero();
-  for (const Vec2& o : f.obstacle_centers) disperse += field_disperse(p - o, f.softening);
+  for (const Rect& o : obstacles) disperse += field_disperse(p - o.center, f.softening);
   return phi * f.w_circular * field_circular(dc, f.softening) + f.w_central * field_central(dc) +
          f.w_obstacles * disperse;
 }
 
-Vec2 wind_accel(const WindField& f, double phi, const Vec4& z) {
-  return wind_base_accel(f, phi, z.head<2>()) + friction_accel(z.tail<2>(), f.friction, f.friction_law);
+Vec2 wind_accel(const WindField& f, const std::vector<Rect>& obstacles, double phi, const Vec4& z) {
+  return wind_base_accel(f, obstacles, phi, z.head<2>()) + friction_accel(z.tail<2>(), f.friction, f.friction_law);
 }
 
-WindJacobian wind_accel_jacobian(const WindField& f, double phi, const Vec4& z) {
+WindJacobian wind_accel_jacobian(const WindField& f, const std::vector<Rect>& obstacles, double phi,
+                                 const Vec4& z) {
   const Vec2 p = z.head<2>();
   const Vec2 dc = p - f.center;
   Mat2 dp = phi * f.w_circular * circular_jacobian(dc, f.softening) - f.w_central * Mat2::Identity();
-  for (const Vec2& o : f.obstacle_centers) dp += f.w_obstacles * disperse_jacobian(p - o, f.softening);
+  for (const Rect& o : obstacles) dp += f.w_obstacles * disperse_jacobian(p - o.center, f.softening);
   WindJacobian J;
   J.dz.leftCols<2>() = dp;
   J.dz.rightCols<2>() = friction_jacobian(z.tail<2>(), f.friction, f.friction_law);

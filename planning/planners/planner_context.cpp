@@ -74,7 +74,7 @@ void check_context(const PlannerContext& c, Drive drive) {
       }
     }
   }
-  // The wind: its centre and weights, and its dispersion centres, which must be the map's obstacles.
+  // The wind: its centre and weights (it disperses from the map's obstacles, checked above).
   finite("wind.center[0]", c.wind.center.x(), "the wind field's centre, m (it has no default: the paper's is [3, 3])");
   finite("wind.center[1]", c.wind.center.y(), "the wind field's centre, m (it has no default: the paper's is [3, 3])");
   finite("wind.w_circular", c.wind.w_circular, "a finite weight");
@@ -82,17 +82,6 @@ void check_context(const PlannerContext& c, Drive drive) {
   finite("wind.w_obstacles", c.wind.w_obstacles, "a finite weight, m^2/s^2");
   non_negative("wind.friction", c.wind.friction, "1/m");
   positive("wind.softening", c.wind.softening, "m^2");
-  if (c.wind.obstacle_centers.size() != c.map.obstacles.size()) {
-    refuse("wind.obstacle_centers.size()", static_cast<double>(c.wind.obstacle_centers.size()),
-           "one centre per obstacle of the map, " + std::to_string(c.map.obstacles.size()));
-  }
-  for (std::size_t i = 0; i < c.map.obstacles.size(); ++i) {
-    if (c.wind.obstacle_centers[i] != c.map.obstacles[i].center) {
-      refuse("wind.obstacle_centers[" + std::to_string(i) + "][0]", c.wind.obstacle_centers[i].x(),
-             "map.obstacles[" + std::to_string(i) + "].center, [" + num(c.map.obstacles[i].center.x()) + ", " +
-                 num(c.map.obstacles[i].center.y()) + "]");
-    }
-  }
   // The robot.
   const RobotParams& r = c.robot;
   if (r.drive != drive) {

@@ -28,7 +28,8 @@ struct PlannerContext {
   int ticks = 80;                 // T: the final tick the goal is predicted for
   RobotParams robot;              // its drive must be the planner's robot model's
   WindField wind;                 // the robot's balloon model, evaluated with phi_told; centre unset
-  BalloonMap map;                 // walls and obstacles the balloon bounces off; world_size unset
+  BalloonMap map;                 // walls and obstacles the balloon bounces off and the wind disperses
+                                  // from; world_size unset
   double observation_noise = 0.2; // sigma = noise * |p_base - p_balloon|
   Measurement measures = Measurement::kState;  // what the sensor measures of the balloon
   double phi_told;                // unset (NaN) until given
@@ -49,8 +50,8 @@ class PlannerContextError : public std::invalid_argument {
 
 // Throws PlannerContextError for the first field that is out of range: dt and ticks, the robot's
 // dimensions and limits and its start (inside the world, clear of the obstacles), the map (world
-// size, obstacles inside it and of positive size, the wind's obstacle centres agreeing with the map's
-// obstacles), the noises, phi_told, the catch radius; `drive` is the planner's robot model's.
+// size, obstacles inside it and of positive size), the wind's centre and weights, the noises,
+// phi_told, the catch radius; `drive` is the planner's robot model's.
 void check_context(const PlannerContext& context, Drive drive);
 
 }  // namespace bc

@@ -94,7 +94,7 @@ TEST(WorldFreeFlight, FollowsReferenceCsvAndDoubleEulerOver80Ticks) {
     // Our own semi-implicit Euler in double precision: v += a dt; p += v dt.
     Vec4 z = ref[0];
     for (int t = 1; t <= 80; ++t) {
-      const Vec2 a = wind_accel(field, scene.wind.phi, z);
+      const Vec2 a = wind_accel(field, scene.obstacles, scene.wind.phi, z);
       z.tail<2>() += a * scene.dt;
       z.head<2>() += z.tail<2>() * scene.dt;
       world.step(kZeroU);

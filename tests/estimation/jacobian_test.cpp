@@ -20,6 +20,9 @@ WindField paper_field(FrictionLaw law) {
   return f;
 }
 
+// The obstacles the paper's field disperses from.
+const std::vector<Rect> kObstacles = paper_scene().obstacles;
+
 struct Point {
   std::string what;
   Vec4 z;
@@ -52,14 +55,16 @@ TEST(WindFieldJacobian, MatchesCentralDifferencesForBothFrictionLaws) {
     const WindField f = paper_field(law);
     for (double phi : {-1.0, 0.7}) {
       for (const Point& pt : points()) {
-        const WindJacobian J = wind_accel_jacobian(f, phi, pt.z);
+        const WindJacobian J = wind_accel_jacobian(f, kObstacles, phi, pt.z);
         Mat24 num;
         for (int k = 0; k < 4; ++k) {
           Vec4 dz = Vec4::Zero();
           dz[k] = pt.h;
-          num.col(k) = (wind_accel(f, phi, pt.z + dz) - wind_accel(f, phi, pt.z - dz)) / (2 * pt.h);
+          num.col(k) = (wind_accel(f, kObstacles, phi, pt.z + dz) - wind_accel(f, kObstacles, phi, pt.z - dz)) /
+                       (2 * pt.h);
         }
-        const Vec2 num_phi = (wind_accel(f, phi + 1e-6, pt.z) - wind_accel(f, phi - 1e-6, pt.z)) / 2e-6;
+        const Vec2 num_phi =
+            (wind_accel(f, kObstacles, phi + 1e-6, pt.z) - wind_accel(f, kObstacles, phi - 1e-6, pt.z)) / 2e-6;
         const std::string what = pt.what + (law == FrictionLaw::kPaper ? " (paper)" : " (quadratic)");
         expect_close(J.dz, num, 1e-6, what);
         expect_close(J.dphi, num_phi, 1e-7, what + " dphi");
@@ -77,8 +82,8 @@ TEST(WindFieldJacobian, BelowTheFloorThePositionDerivativeIsTheFlooredFields) {
   f.w_central = 0.0;
   f.w_obstacles = 1.0;
   f.friction = 0.0;
-  f.obstacle_centers = {Vec2(2.0, 2.0)};
-  const WindJacobian J = wind_accel_jacobian(f, 1.0, Vec4(2.004, 1.997, 0.1, 0.1));
+  const std::vector<Rect> obstacles = {Rect{Vec2(2.0, 2.0), Vec2(0.4, 0.4)}};
+  const WindJacobian J = wind_accel_jacobian(f, obstacles, 1.0, Vec4(2.004, 1.997, 0.1, 0.1));
   EXPECT_NEAR(J.dz(0, 0), 1.0 / f.softening, 1e-9);
   EXPECT_NEAR(J.dz(1, 1), 1.0 / f.softening, 1e-9);
   EXPECT_NEAR(J.dz(0, 1), 0.0, 1e-9);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "planning/model/wind_field.hpp"
 
@@ -13,10 +14,13 @@ namespace {
 
 WindField paper_field(FrictionLaw law = FrictionLaw::kPaper) {
   WindField f;
-  f.obstacle_centers = {Vec2(2, 2), Vec2(4, 2), Vec2(2, 4), Vec2(4, 4)};
   f.friction_law = law;
   return f;
 }
+
+// The paper's four obstacles: the field disperses from their centres.
+const std::vector<Rect> kPaperObstacles = {Rect{Vec2(2, 2), Vec2(0.4, 0.4)}, Rect{Vec2(4, 2), Vec2(0.4, 0.4)},
+                                           Rect{Vec2(2, 4), Vec2(0.4, 0.4)}, Rect{Vec2(4, 4), Vec2(0.4, 0.4)}};
 
 TEST(WindField, CircularIsUnitTangentCounterClockwise) {
   // At (3, 4) from the origin: [-4, 3] / 5.
@@ -67,9 +71,27 @@ TEST(WindField, SumsTheWeightedFieldsAtAHandWorkedPoint) {
   // Centre (3,3), no obstacles, phi -1, weights 1, 1.2; p = (3, 5), at rest:
   // circular at d = (0, 2): [-1, 0]; times phi -1 -> [1, 0]. central: -1.2 * (0, 2) = (0, -2.4).
   WindField f;
-  const Vec2 a = wind_accel(f, -1.0, Vec4(3, 5, 0, 0));
+  const Vec2 a = wind_accel(f, {}, -1.0, Vec4(3, 5, 0, 0));
   EXPECT_NEAR(a.x(), 1.0, 1e-15);
   EXPECT_NEAR(a.y(), -2.4, 1e-15);
+}
+
+TEST(WindField, DispersesFromEachObstaclesCentreWhateverItsSize) {
+  // Dispersion alone (weight 1.2) at p = (3, 2) from obstacles centred at (2, 2) and (4, 3):
+  // d = (1, 0), r^2 = 1 -> (1, 0); d = (-1, -1), r^2 = 2 -> (-0.5, -0.5); sum (0.5, -0.5) * 1.2.
+  WindField f;
+  f.w_circular = 0.0;
+  f.w_central = 0.0;
+  f.friction = 0.0;
+  f.w_obstacles = 1.2;
+  const Vec4 z(3, 2, 0, 0);
+  for (const Vec2& size : {Vec2(0.4, 0.4), Vec2(1.0, 0.2)}) {
+    const Vec2 a = wind_accel(f, {Rect{Vec2(2, 2), Vec2(0.4, 0.4)}, Rect{Vec2(4, 3), size}}, 1.0, z);
+    EXPECT_NEAR(a.x(), 0.6, 1e-15);
+    EXPECT_NEAR(a.y(), -0.6, 1e-15);
+  }
+  // No obstacles, no dispersion.
+  EXPECT_EQ(wind_accel(f, {}, 1.0, z), Vec2::Zero());
 }
 
 TEST(WindField, MatchesTheIndependentReferenceTable) {
@@ -90,7 +112,7 @@ TEST(WindField, MatchesTheIndependentReferenceTable) {
       x = std::stod(cell);
     }
     const WindField f = paper_field(law == "paper" ? FrictionLaw::kPaper : FrictionLaw::kQuadratic);
-    const Vec2 a = wind_accel(f, v[0], Vec4(v[1], v[2], v[3], v[4]));
+    const Vec2 a = wind_accel(f, kPaperObstacles, v[0], Vec4(v[1], v[2], v[3], v[4]));
     worst = std::max(worst, (a - Vec2(v[5], v[6])).cwiseAbs().maxCoeff());
     ++rows;
   }
