@@ -6,6 +6,19 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# Release unless told otherwise: an unset build type means no optimisation at all. Single-config
+# generators only; an explicit -DCMAKE_BUILD_TYPE (or the CMAKE_BUILD_TYPE environment variable) wins.
+get_property(bc_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(NOT bc_multi_config AND NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Debug, Release, RelWithDebInfo, MinSizeRel)" FORCE)
+endif()
+
+# Static libraries by default; -DBUILD_SHARED_LIBS=ON builds every library shared. Position-
+# independent code either way, so that a shared object of someone else's (a Python module, a ROS
+# plugin) can link the static libraries too.
+option(BUILD_SHARED_LIBS "Build the libraries shared instead of static" OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 option(BC_WERROR "Treat warnings as errors" OFF)
 option(BC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BC_BUILD_TESTS "Build the tests" ON)

@@ -7,6 +7,17 @@
 cmake_minimum_required(VERSION 3.22)
 # Its own project in all three, so that the package's version is set here (balloon-catch's version).
 project(bc_planning VERSION 0.1.0 LANGUAGES CXX)
+# On its own: Release unless told otherwise (single-config generators; an explicit build type wins).
+# Inside another project its build type is that project's business.
+get_property(bc_planning_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(PROJECT_IS_TOP_LEVEL AND NOT bc_planning_multi_config AND NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type (Debug, Release, RelWithDebInfo, MinSizeRel)" FORCE)
+endif()
+# Static unless BUILD_SHARED_LIBS says shared: this option on its own, else the enclosing project's.
+if(PROJECT_IS_TOP_LEVEL)
+  option(BUILD_SHARED_LIBS "Build the libraries shared instead of static" OFF)
+endif()
+include(GNUInstallDirs)
 if(NOT TARGET Eigen3::Eigen)
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 endif()
@@ -22,23 +33,30 @@ else()
   set(bc_planning_flags bc_planning_flags)
 endif()
 # Headers are included by their path from the folder that holds planning/: "planning/model/types.hpp".
+# Installed, that folder is include/balloon_catch, so that planning/ is not a bare name in include/.
 get_filename_component(bc_planning_include_root ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+set(bc_planning_install_include_root ${CMAKE_INSTALL_INCLUDEDIR}/balloon_catch)
 
 set(bc_planning_targets)
 # bc_planning_library(name folder [dependencies...]): the library of one folder, also as bc::<folder>.
 function(bc_planning_library name folder)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(srcs)
-    add_library(${name} STATIC ${srcs})
+    add_library(${name} ${srcs})
     set(scope PUBLIC)
     target_link_libraries(${name} PRIVATE $<BUILD_INTERFACE:${bc_planning_flags}>)
+    # Position-independent even when static, so that a shared object (a Python module, a ROS plugin)
+    # can link them. Shared, an installed library finds its siblings in its own folder.
+    set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON
+      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+      INSTALL_RPATH "$ORIGIN")
   else()  # a folder with headers only
     add_library(${name} INTERFACE)
     set(scope INTERFACE)
   endif()
   target_compile_features(${name} ${scope} cxx_std_17)
   target_include_directories(${name} ${scope}
-    $<BUILD_INTERFACE:${bc_planning_include_root}> $<INSTALL_INTERFACE:include>)
+    $<BUILD_INTERFACE:${bc_planning_include_root}> $<INSTALL_INTERFACE:${bc_planning_install_include_root}>)
   target_link_libraries(${name} ${scope} Eigen3::Eigen ${ARGN})
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
   add_library(bc::${folder} ALIAS ${name})
@@ -59,12 +77,12 @@ bc_planning_library(bc_planners planners bc_estimation bc_control)
 
 # `cmake --install`: the four libraries, their headers and the package bc_planning, so that another
 # project finds them with find_package(bc_planning) and links bc::planners (docs/library.md).
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(bc_planning_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/bc_planning)
 install(TARGETS ${bc_planning_targets} EXPORT bc_planning_targets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/planning
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${bc_planning_install_include_root}/planning
   FILES_MATCHING PATTERN "*.hpp")
 install(EXPORT bc_planning_targets NAMESPACE bc:: FILE bc_planning-targets.cmake
   DESTINATION ${bc_planning_cmake_dir})

@@ -18,13 +18,15 @@ function(bc_test_area area)
 endfunction()
 
 bc_test_area(model bc_model)
-bc_test_area(engine bc_engine)
+# The scene loader's tests (and the recorder's, in app) read YAML themselves: bc_engine keeps yaml-cpp
+# private, which a shared bc_engine does not pass on.
+bc_test_area(engine bc_engine yaml-cpp::yaml-cpp)
 bc_test_area(estimation bc_estimation bc_engine)
 bc_test_area(control bc_control)
 bc_test_area(planners bc_sim)
 bc_test_area(sim bc_sim)
 if(BC_BUILD_APP)
-  bc_test_area(app bc_app)
+  bc_test_area(app bc_app yaml-cpp::yaml-cpp)
   bc_test_area(reliability bc_app)
   if(TARGET reliability_tests)  # the interruption tests spawn the real command
     target_compile_definitions(reliability_tests PRIVATE BC_BALLOON_EXE="$<TARGET_FILE:balloon>")

@@ -1,8 +1,10 @@
 # Another project's view of the planning libraries (docs/library.md), run by CTest with cmake -P:
-#   1. install this build's planning libraries and their package into a fresh prefix;
+#   1. install this build's planning libraries and their package into a fresh prefix, the headers under
+#      include/balloon_catch/planning (nothing under a bare include/planning);
 #   2. configure examples/own-robot against it (find_package(bc_planning)), warnings as errors, and
 #      build it, which compiles the installed headers with someone else's flags;
-#   3. run it: ekf-pf must catch the balloon, and an unknown planner must fail with exit 2;
+#   3. run it: ekf-pf must catch the balloon, and an unknown planner must fail with exit 2; when the
+#      libraries are shared (BUILD_SHARED_LIBS), it must load them from the prefix, not the build tree;
 #   4. configure it from source instead (add_subdirectory of planning/), to check that route's CMake.
 # Inputs: -DBUILD_DIR (this build), -DSOURCE_DIR (the repository), -DWORK_DIR (scratch, emptied).
 foreach(v BUILD_DIR SOURCE_DIR WORK_DIR)
@@ -22,12 +24,17 @@ endfunction()
 
 set(example ${SOURCE_DIR}/examples/own-robot)
 run("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
-if(NOT EXISTS ${WORK_DIR}/prefix/lib/cmake/bc_planning/bc_planning-config.cmake
-   OR NOT EXISTS ${WORK_DIR}/prefix/include/planning/planners/planner.hpp)
-  message(FATAL_ERROR "install: the package or the headers are missing under ${WORK_DIR}/prefix")
+set(prefix ${WORK_DIR}/prefix)
+if(NOT EXISTS ${prefix}/lib/cmake/bc_planning/bc_planning-config.cmake
+   OR NOT EXISTS ${prefix}/include/balloon_catch/planning/planners/planner.hpp)
+  message(FATAL_ERROR "install: the package or the headers are missing under ${prefix}")
 endif()
+if(EXISTS ${prefix}/include/planning)
+  message(FATAL_ERROR "install: ${prefix}/include/planning exists: the headers belong under include/balloon_catch")
+endif()
+file(GLOB shared_libs ${prefix}/lib/libbc_*.so)
 run("configure (installed)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/installed
-  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix}
   "-DCMAKE_CXX_FLAGS=-Wall -Wextra -Wpedantic -Wshadow -Werror")
 run("build (installed)" ${CMAKE_COMMAND} --build ${WORK_DIR}/installed)
 
@@ -36,11 +43,36 @@ run("own_robot ekf-pf 1" ${exe} ekf-pf 1)
 if(NOT out MATCHES "^ekf-pf: final distance 0\\.[0-2][0-9][0-9] m, caught\n$")
   message(FATAL_ERROR "own_robot ekf-pf 1: expected a catch within 0.3 m, printed: ${out}")
 endif()
+set(printed "${out}")
 execute_process(COMMAND ${exe} magic RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown planner 'magic'")
   message(FATAL_ERROR "own_robot magic: expected exit 2 and the unknown planner named, got ${rc}: ${err}")
 endif()
 
+# Shared libraries: the four, each resolved as the loader would (RUNPATH, no LD_LIBRARY_PATH) to the
+# prefix. The installed libraries' own RUNPATH ($ORIGIN) must let them find each other there.
+if(shared_libs)
+  file(GET_RUNTIME_DEPENDENCIES EXECUTABLES ${exe} LIBRARIES ${shared_libs}
+    RESOLVED_DEPENDENCIES_VAR resolved UNRESOLVED_DEPENDENCIES_VAR unresolved
+    PRE_INCLUDE_REGEXES "^libbc_" PRE_EXCLUDE_REGEXES ".*")
+  if(unresolved)
+    message(FATAL_ERROR "own_robot or the installed libraries: unresolved ${unresolved}")
+  endif()
+  file(REAL_PATH ${prefix}/lib prefix_lib)
+  set(found 0)
+  foreach(lib IN LISTS resolved)
+    get_filename_component(dir ${lib} DIRECTORY)
+    file(REAL_PATH ${dir} dir)
+    if(NOT dir STREQUAL prefix_lib)
+      message(FATAL_ERROR "own_robot loads ${lib}, outside the prefix's ${prefix_lib}")
+    endif()
+    math(EXPR found "${found} + 1")
+  endforeach()
+  if(NOT found EQUAL 4)
+    message(FATAL_ERROR "own_robot and the installed libraries resolve ${found} of the 4 libbc_ libraries: ${resolved}")
+  endif()
+endif()
+
 run("configure (from source)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/source
   -DCMAKE_BUILD_TYPE=Release -DBC_PLANNING_SOURCE=${SOURCE_DIR}/planning)
-message(STATUS "the installed package built own_robot, which printed: ${out}")
+message(STATUS "the installed package built own_robot, which printed: ${printed}")
