@@ -2,8 +2,8 @@
 # planning and episode benchmarks do not load OpenCV's few hundred shared libraries.
 find_package(benchmark REQUIRED)
 
-# The planning components, one tick and whole headless episodes: no OpenCV.
-add_executable(bc_bench bench_planning.cpp)
+# The planning components, one tick, whole headless episodes and the world alone: no OpenCV.
+add_executable(bc_bench bench_planning.cpp bench_world.cpp)
 target_link_libraries(bc_bench PRIVATE bc_sim bc_planners benchmark::benchmark bc_flags)
 
 # Drawing one frame, and drawing plus H.264 encoding it.
