@@ -4,17 +4,29 @@ include(GoogleTest)
 # One test binary per area, from every tests/<area>/*.cpp, so that adding a test file needs no edit
 # here. Areas that need no OpenCV stay in binaries that do not link it (each OpenCV-linked process
 # costs about 0.3 s to start).
+#   bc_test_area(area libraries... [SLOW pattern...])
+# The tests matching a SLOW pattern (gtest's: Suite.*, Suite.*Video*) get the CTest label `slow`, which
+# the quick loop leaves out: `ctest --preset quick`, or `-LE slow` (docs/reliability.md).
 function(bc_test_area area)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "SLOW")
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
   if(NOT srcs)
     return()
   endif()
   add_executable(${area}_tests ${srcs})
-  target_link_libraries(${area}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main bc_flags)
+  target_link_libraries(${area}_tests PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest GTest::gtest_main bc_flags)
   target_include_directories(${area}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${area}_tests PRIVATE
     BC_SOURCE_DIR="${BC_ROOT}" BC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${area}_tests WORKING_DIRECTORY ${BC_ROOT} DISCOVERY_TIMEOUT 60)
+  set(discover WORKING_DIRECTORY ${BC_ROOT} DISCOVERY_TIMEOUT 60)
+  if(arg_SLOW)
+    list(JOIN arg_SLOW ":" slow)
+    gtest_discover_tests(${area}_tests ${discover} TEST_FILTER "${slow}" PROPERTIES LABELS slow
+      TEST_LIST ${area}_slow_tests)
+    gtest_discover_tests(${area}_tests ${discover} TEST_FILTER "-${slow}")
+  else()
+    gtest_discover_tests(${area}_tests ${discover})
+  endif()
 endfunction()
 
 bc_test_area(model bc_model)
@@ -26,8 +38,10 @@ bc_test_area(control bc_control)
 bc_test_area(planners bc_sim)
 bc_test_area(sim bc_sim)
 if(BC_BUILD_APP)
-  bc_test_area(app bc_app yaml-cpp::yaml-cpp)
-  bc_test_area(reliability bc_app)
+  # Slow: a real window under xvfb-run, and the tests that write videos through the encoder.
+  bc_test_area(app bc_app yaml-cpp::yaml-cpp SLOW PlayWindow.* Video.* Run.*Video*)
+  # Slow: the interruption tests spawn the command and wait for it to reach mid-episode.
+  bc_test_area(reliability bc_app SLOW Interrupt.*)
   if(TARGET reliability_tests)  # the interruption tests spawn the real command
     target_compile_definitions(reliability_tests PRIVATE BC_BALLOON_EXE="$<TARGET_FILE:balloon>")
     add_dependencies(reliability_tests balloon)
@@ -44,5 +58,6 @@ if(NOT BC_SANITIZE)
   add_test(NAME Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches
     COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${BC_ROOT}
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package -P ${CMAKE_CURRENT_SOURCE_DIR}/package/consumer.cmake)
-  set_tests_properties(Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches PROPERTIES TIMEOUT 300)
+  set_tests_properties(Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches PROPERTIES
+    TIMEOUT 300 LABELS slow)
 endif()
