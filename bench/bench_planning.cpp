@@ -14,11 +14,15 @@
 #include "app/sim/episode.hpp"
 #include "app/sim/percentile.hpp"
 #include "bench/bench_common.hpp"
+#include "planning/control/arm_cost.hpp"
 #include "planning/control/ilqr.hpp"
+#include "planning/control/reach_guess.hpp"
 #include "planning/estimation/ekf.hpp"
 #include "planning/estimation/goal_predictor.hpp"
 #include "planning/planners/goal_reacher.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc::bench {
 namespace {
@@ -225,21 +229,38 @@ BENCHMARK(BM_SigmaPointPrediction)->Unit(benchmark::kMicrosecond);
 
 // ---------------------------------------------------------------- iLQR
 
+using Solver = Ilqr<HolonomicArm>;
+
 // The first tick's problem: the robot at rest at its start, the goal the particle predictor gives
-// for seed 1, 80 ticks, the planners' solver settings (no wall-clock cap).
+// for seed 1, 80 ticks, the planners' cost and solver settings (no wall-clock cap). Its solvers all
+// share the one problem (the cost's goal is `goal` unless a benchmark moves it). Neither copied nor
+// moved: the cost points at the robot, the problem at the cost.
 struct IlqrProblem {
   Scene scene = paper_scene();
-  Vec8 x0 = robot_start_state(scene.robot);
+  HolonomicArm robot{scene.robot, scene.dt};
+  Vec8 x0 = robot.start_state();
   Vec2 goal;
   IlqrSettings settings = GoalReacherSettings::default_ilqr_settings();
+  ArmCost<HolonomicArm> cost{robot, GoalReacherSettings::default_cost_settings(), scene.obstacles, scene.world_size,
+                             kTicks};
+  Problem<HolonomicArm> problem{robot, cost.cost(), -robot.control_limit(), robot.control_limit()};
   IlqrProblem() {
     const Belief b = first_belief(scene, 1);
     ParticleGoalPredictor predictor(paper_model(scene), ParticleSettings{kParticles}, 1);
     goal = predictor.predict_joint(b.mean, b.cov, kTicks).mean;
-    settings.dt = scene.dt;
+    cost.goal().set_goal(goal);
   }
-  std::unique_ptr<IlqrSolver> solver(const IlqrSettings& s) const {
-    return std::make_unique<IlqrSolver>(scene.robot, scene.obstacles, scene.world_size, s, kTicks);
+  IlqrProblem(const IlqrProblem&) = delete;
+  IlqrProblem& operator=(const IlqrProblem&) = delete;
+  std::unique_ptr<Solver> solver(const IlqrSettings& s) const { return std::make_unique<Solver>(problem, s, kTicks); }
+  // Solver::solve_multistart from x0 towards `goal` with the planners' guesses (GoalReacher): the
+  // given one, the straight reach guess and the detours of `m`.
+  const IlqrResult& solve_multistart(Solver& solver, const std::vector<Vec4>& initial,
+                                     const MultiStartSettings& m = MultiStartSettings{}) const {
+    return solver.solve_multistart(x0, kTicks, initial, multistart_candidates(m), m.candidate_iterations,
+                                   [&](int i, std::vector<Vec4>& out) {
+                                     reach_guess(robot, x0, goal, kTicks, multistart_offset(m, i), out);
+                                   });
   }
 };
 
@@ -249,13 +270,13 @@ void set_solve_counters(benchmark::State& state, const IlqrResult& r) {
   state.counters["converged"] = r.converged ? 1.0 : 0.0;
 }
 
-// IlqrSolver::solve from the zero control sequence over 80 ticks (it stops at the 50-iteration cap).
+// Ilqr::solve from the zero control sequence over 80 ticks (it stops at the 50-iteration cap).
 void BM_IlqrCold(benchmark::State& state) {
   const IlqrProblem p;
   auto solver = p.solver(p.settings);
   const std::vector<Vec4> zero;
   for (auto _ : state) {
-    const IlqrResult& r = solver->solve(p.x0, p.goal, kTicks, zero);
+    const IlqrResult& r = solver->solve(p.x0, kTicks, zero);
     benchmark::DoNotOptimize(r.cost);
   }
   set_solve_counters(state, solver->result());
@@ -268,7 +289,7 @@ std::vector<Vec4> converged_plan(const IlqrProblem& p, Vec8* x1) {
   IlqrSettings s = p.settings;
   s.max_iterations = 5000;
   auto solver = p.solver(s);
-  solver->solve(p.x0, p.goal, kTicks, {});
+  solver->solve(p.x0, kTicks, {});
   if (x1) *x1 = solver->states()[1];
   return solver->controls();
 }
@@ -276,14 +297,14 @@ std::vector<Vec4> converged_plan(const IlqrProblem& p, Vec8* x1) {
 // The next tick's solve after a converged one: from its x(1), 79 ticks, its controls shifted by one
 // (shift_plan) as the guess, and the goal moved by 1 cm (the estimate moves between ticks).
 void BM_IlqrWarm(benchmark::State& state) {
-  const IlqrProblem p;
+  IlqrProblem p;
   Vec8 x1;
   std::vector<Vec4> guess = converged_plan(p, &x1);
   shift_plan(guess, kTicks - 1);
   auto solver = p.solver(p.settings);
-  const Vec2 goal = p.goal + Vec2(0.01, 0.0);
+  p.cost.goal().set_goal(p.goal + Vec2(0.01, 0.0));
   for (auto _ : state) {
-    const IlqrResult& r = solver->solve(x1, goal, kTicks - 1, guess);
+    const IlqrResult& r = solver->solve(x1, kTicks - 1, guess);
     benchmark::DoNotOptimize(r.cost);
   }
   set_solve_counters(state, solver->result());
@@ -298,7 +319,7 @@ void BM_IlqrMultistartCold(benchmark::State& state) {
   auto solver = p.solver(p.settings);
   const std::vector<Vec4> zero;
   for (auto _ : state) {
-    const IlqrResult& r = solver->solve_multistart(p.x0, p.goal, kTicks, zero);
+    const IlqrResult& r = p.solve_multistart(*solver, zero);
     benchmark::DoNotOptimize(r.cost);
   }
   set_solve_counters(state, solver->result());
@@ -320,16 +341,16 @@ void BM_IlqrBackwardPass(benchmark::State& state) {
   none.max_iterations = 0;
   auto with_pass = p.solver(one);
   auto without = p.solver(none);
-  const IlqrResult& check = with_pass->solve(p.x0, p.goal, kTicks, plan);
+  const IlqrResult& check = with_pass->solve(p.x0, kTicks, plan);
   if (check.backward_passes != 1 || check.iterations != 0 || !check.converged) {
     state.SkipWithError("the plan did not converge: the one-iteration solve did more than one backward pass");
     return;
   }
   for (auto _ : state) {
     const double t0 = thread_seconds();
-    benchmark::DoNotOptimize(with_pass->solve(p.x0, p.goal, kTicks, plan).cost);
+    benchmark::DoNotOptimize(with_pass->solve(p.x0, kTicks, plan).cost);
     const double t1 = thread_seconds();
-    benchmark::DoNotOptimize(without->solve(p.x0, p.goal, kTicks, plan).cost);
+    benchmark::DoNotOptimize(without->solve(p.x0, kTicks, plan).cost);
     const double t2 = thread_seconds();
     state.SetIterationTime(std::max((t1 - t0) - (t2 - t1), 1e-9));
   }

@@ -17,16 +17,21 @@
 #include <vector>
 
 #include "planning/model/balloon_model.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/model/rng.hpp"
 #include "planning/model/robot_model.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace {
 
 // What the robot knows before the episode: the paper's scene (the defaults of PlannerContext, its
-// RobotParams and WindField), its four obstacles, and the phi it is told.
+// RobotParams and WindField), its 6 m x 6 m world with the wind centred in it, its four obstacles,
+// and the phi it is told.
 bc::PlannerContext paper_context(double phi_told, std::uint64_t seed) {
   bc::PlannerContext c;
+  c.map.world_size = bc::Vec2(6.0, 6.0);
+  c.wind.center = bc::Vec2(3.0, 3.0);
   for (const bc::Vec2& o : {bc::Vec2(2, 2), bc::Vec2(4, 2), bc::Vec2(2, 4), bc::Vec2(4, 4)}) {
     c.wind.obstacle_centers.push_back(o);
     c.map.obstacles.push_back(bc::Rect{o, bc::Vec2(0.4, 0.4)});
@@ -59,7 +64,7 @@ int main(int argc, char** argv) try {
     return s;
   };
 
-  std::unique_ptr<bc::Planner> planner = bc::make_planner(name);
+  std::unique_ptr<bc::Planner<bc::HolonomicArm>> planner = bc::make_planner<bc::HolonomicArm>(name);
   planner->reset(context);
 
   bc::Vec4 balloon(4.6, 3.0, 0.0, 1.2);  // the truth, which only the stand-in world holds
@@ -67,14 +72,13 @@ int main(int argc, char** argv) try {
   for (int t = 0; t < context.ticks; ++t) {
     // Sense: the balloon's state plus noise that grows with the distance from the base.
     const double sigma = context.observation_noise * (robot.head<2>() - balloon.head<2>()).norm();
-    bc::PlannerInput in;
+    bc::PlannerInput<bc::HolonomicArm> in;
     in.tick = t;
     for (int i = 0; i < 4; ++i) in.observation[i] = balloon[i] + sigma * sensor.normal();
     in.robot = robot;
     if (planner->needs_truth()) in.truth = balloon;
     // Plan, then act: the command is within the robot's limits; a real robot sends it to its motors.
-    bc::PlanDebug debug;
-    const Eigen::Vector4d u = planner->plan(in, debug);
+    const Eigen::Vector4d u = planner->plan(in).command;
     robot = bc::robot_step(robot, bc::clamp_control(context.robot, u), context.dt);
     balloon = world.step(balloon, phi_true);
   }

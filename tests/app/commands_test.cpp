@@ -15,7 +15,7 @@
 #include "app/recorder.hpp"
 #include "app_test_util.hpp"
 #include "engine/scene_loader.hpp"
-#include "planning/planners/planner.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 namespace {

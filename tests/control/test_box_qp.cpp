@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "planning/control/box_qp.hpp"
+#include "planning/model/types.hpp"
 #include "planning/model/rng.hpp"
 
 namespace bc {
@@ -65,8 +66,8 @@ TEST(BoxQp, FarBoundsGiveTheNewtonStep) {
   Rng rng(11);
   const Mat4 H = random_spd(rng);
   const Vec4 g(0.3, -1.2, 0.7, 2.0);
-  BoxQpResult r;
-  solve_box_qp(H, g, Vec4::Constant(-1e6), Vec4::Constant(1e6), Vec4::Zero(), BoxQpSettings{}, r);
+  BoxQpResult<4> r;
+  solve_box_qp<4>(H, g, Vec4::Constant(-1e6), Vec4::Constant(1e6), Vec4::Zero(), BoxQpSettings{}, r);
   ASSERT_TRUE(r.ok());
   const Vec4 newton = -H.inverse() * g;
   EXPECT_LT((r.x - newton).norm(), 1e-10 * (1.0 + newton.norm()));
@@ -86,8 +87,8 @@ TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
       hi[i] = rng.uniform(0.0, 1.0);
       x0[i] = rng.uniform(-2.0, 2.0);  // infeasible warm starts are projected first
     }
-    BoxQpResult r;
-    solve_box_qp(H, g, lo, hi, x0, BoxQpSettings{}, r);
+    BoxQpResult<4> r;
+    solve_box_qp<4>(H, g, lo, hi, x0, BoxQpSettings{}, r);
     ASSERT_TRUE(r.ok()) << "trial " << trial;
     const Vec4 expected = brute_force(H, g, lo, hi);
     EXPECT_LT((r.x - expected).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
@@ -127,8 +128,8 @@ TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
 TEST(BoxQp, IndefiniteFreeBlockIsReported) {
   Mat4 H = Mat4::Identity();
   H(1, 1) = -1.0;
-  BoxQpResult r;
-  solve_box_qp(H, Vec4(1, 1, 1, 1), Vec4::Constant(-10), Vec4::Constant(10), Vec4::Zero(), BoxQpSettings{}, r);
+  BoxQpResult<4> r;
+  solve_box_qp<4>(H, Vec4(1, 1, 1, 1), Vec4::Constant(-10), Vec4::Constant(10), Vec4::Zero(), BoxQpSettings{}, r);
   EXPECT_EQ(r.status, BoxQpStatus::kNotPositiveDefinite);
   EXPECT_FALSE(r.ok());
 }

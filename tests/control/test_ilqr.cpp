@@ -7,11 +7,17 @@
 #include <cmath>
 #include <limits>
 
+#include "control/arm_solver.hpp"
+#include "planning/control/arm_cost.hpp"
 #include "planning/control/ilqr.hpp"
+#include "planning/control/reach_guess.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/model/rng.hpp"
 
 namespace bc {
 namespace {
+
+using test::ArmSolver;
 
 std::vector<Rect> paper_obstacles() {
   std::vector<Rect> obs;
@@ -33,32 +39,29 @@ struct Clearance {
   double to_margin = std::numeric_limits<double>::infinity();
   double to_rect = std::numeric_limits<double>::infinity();
 };
-Clearance clearance(const IlqrSolver& s) {
+Clearance clearance(const ArmSolver& s) {
   Clearance c;
   for (const Vec8& x : s.states()) {
-    for (int i = 0; i < static_cast<int>(s.cost().obstacles().size()); ++i) {
-      const Rect& r = s.cost().obstacles()[static_cast<std::size_t>(i)];
+    for (int i = 0; i < static_cast<int>(s.cost().hinges().obstacles().size()); ++i) {
+      const Rect& r = s.cost().hinges().obstacles()[static_cast<std::size_t>(i)];
       const Vec2 q = (x.head<2>() - r.center).cwiseAbs() - 0.5 * r.size;
       const double d = q.maxCoeff() > 0.0 ? q.cwiseMax(0.0).norm() : q.maxCoeff();
       c.to_rect = std::min(c.to_rect, d);
-      c.to_margin = std::min(c.to_margin, d - s.cost().obstacle_margin(i));
+      c.to_margin = std::min(c.to_margin, d - s.cost().hinges().obstacle_margin(i));
     }
   }
   return c;
 }
 
-double ee_error(const IlqrSolver& s, const Vec2& goal) { return (s.end_effector_path().back() - goal).norm(); }
+double ee_error(const ArmSolver& s, const Vec2& goal) { return (s.end_effector_path().back() - goal).norm(); }
 
 TEST(Ilqr, LinearQuadraticConvergesInOneIterationToRiccati) {
-  // Same A, B; cost lambda ||u||^2 + (x_N - x*)^T W (x_N - x*); no FK term, no obstacles, no walls,
-  // limits far away.
-  RobotParams robot;
-  robot.max_base_accel = 1e6;
-  robot.max_joint_accel = 1e6;
-  IlqrSettings s = deterministic_settings();
-  s.cost.lambda_u = 1e-2;
-  s.cost.w_terminal = 0.0;
-  s.cost.w_wall = 0.0;
+  // Same A, B; cost lambda ||u||^2 + (x_N - x*)^T W (x_N - x*) and nothing else (a problem of its
+  // own: the control effort and a terminal StateQuadratic), limits far away.
+  RobotParams params;
+  params.max_base_accel = 1e6;
+  params.max_joint_accel = 1e6;
+  const HolonomicArm robot(params, 0.1);
   Rng rng(42);
   Mat8 M;
   for (int i = 0; i < 8; ++i)
@@ -69,10 +72,8 @@ TEST(Ilqr, LinearQuadraticConvergesInOneIterationToRiccati) {
     target[i] = rng.uniform(-1.0, 1.0);
     x0[i] = rng.uniform(-1.0, 1.0);
   }
-  s.cost.terminal_state_weight = W;
-  s.cost.terminal_state_target = target;
   const int N = 40;
-  const double dt = s.dt, lambda = s.cost.lambda_u;
+  const double dt = robot.dt(), lambda = 1e-2;
 
   // Riccati on V_t(x) = x^T S x + 2 s^T x + c with the dense matrices.
   const Mat8 A = robot_A(dt);
@@ -100,10 +101,15 @@ TEST(Ilqr, LinearQuadraticConvergesInOneIterationToRiccati) {
   }
   J_opt += (x - target).dot(W * (x - target));
 
-  IlqrSolver solver(robot, {}, kWorld, s, N);
+  const ControlEffort<HolonomicArm> effort(lambda);
+  const StateQuadratic<HolonomicArm> terminal(W, target);
+  Problem<HolonomicArm> problem{robot, {}, -robot.control_limit(), robot.control_limit()};
+  problem.cost.running = {&effort};
+  problem.cost.terminal = {&terminal};
+  Ilqr<HolonomicArm> solver(problem, deterministic_settings(), N);
   std::vector<Vec4> guess(N);
   for (Vec4& u : guess) u = Vec4(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-  const IlqrResult& r = solver.solve(x0, Vec2::Zero(), N, guess);
+  const IlqrResult& r = solver.solve(x0, N, guess);
   EXPECT_TRUE(r.converged) << to_string(r.status);
   EXPECT_EQ(r.iterations, 1);
   EXPECT_NEAR(r.cost, J_opt, 1e-8 * std::max(1.0, J_opt));
@@ -121,7 +127,7 @@ TEST(Ilqr, LinearQuadraticConvergesInOneIterationToRiccati) {
 TEST(Ilqr, CostNeverIncreasesBetweenAcceptedIterations) {
   // Nonlinear FK, obstacles on the way (the straight line to (3, 3) passes the (2, 2) obstacle),
   // walls, from rest with a zero guess.
-  IlqrSolver solver(RobotParams{}, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver solver(RobotParams{}, paper_obstacles(), kWorld, deterministic_settings(), 80);
   const Vec2 goal(3.0, 3.0);
   const IlqrResult& r = solver.solve(robot_start_state(RobotParams{}), goal, 80, {});
   ASSERT_FALSE(r.failed);
@@ -136,7 +142,7 @@ TEST(Ilqr, CostNeverIncreasesBetweenAcceptedIterations) {
 
 TEST(Ilqr, SetMaxIterationsCapsTheNextSolves) {
   // The problem of CostNeverIncreasesBetweenAcceptedIterations takes 10 or more iterations.
-  IlqrSolver solver(RobotParams{}, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver solver(RobotParams{}, paper_obstacles(), kWorld, deterministic_settings(), 80);
   const Vec2 goal(3.0, 3.0);
   const Vec8 x0 = robot_start_state(RobotParams{});
   solver.set_max_iterations(3);
@@ -157,13 +163,15 @@ TEST(Ilqr, ControlsStayWithinLimitsWhereTheUnconstrainedOptimumWouldNot) {
   const Vec8 x0 = robot_start_state(robot);
   const Vec2 goal(3.0, 2.0);
   const int N = 10;
-  IlqrSettings s = deterministic_settings();
-  s.cost.w_wall = 0.0;  // keep the problem about the limits
+  const IlqrSettings s = deterministic_settings();
+  ArmCostSettings cost;
+  cost.w_wall = 0.0;  // keep the problem about the limits
+  const double dt = 0.1;
 
   RobotParams unlimited = robot;
   unlimited.max_base_accel = 1e6;
   unlimited.max_joint_accel = 1e6;
-  IlqrSolver free_solver(unlimited, {}, kWorld, s, N);
+  ArmSolver free_solver(unlimited, {}, kWorld, s, N, cost, dt);
   free_solver.solve(x0, goal, N, {});
   ASSERT_FALSE(free_solver.result().failed);
   const Vec4 limit = robot_control_limit(robot);
@@ -171,7 +179,7 @@ TEST(Ilqr, ControlsStayWithinLimitsWhereTheUnconstrainedOptimumWouldNot) {
   for (const Vec4& u : free_solver.controls()) worst = std::max(worst, u.cwiseAbs().cwiseQuotient(limit).maxCoeff());
   EXPECT_GT(worst, 1.5);  // the unconstrained optimum breaks the limits
 
-  IlqrSolver solver(robot, {}, kWorld, s, N);
+  ArmSolver solver(robot, {}, kWorld, s, N, cost, dt);
   const IlqrResult& r = solver.solve(x0, goal, N, {});
   ASSERT_FALSE(r.failed);
   int saturated = 0, zero_rows = 0;
@@ -188,7 +196,7 @@ TEST(Ilqr, ControlsStayWithinLimitsWhereTheUnconstrainedOptimumWouldNot) {
       }
     }
     // The plan is the rollout of its own controls: nothing was clamped after the solve.
-    EXPECT_EQ(solver.states()[t + 1], robot_step(solver.states()[t], u, s.dt));
+    EXPECT_EQ(solver.states()[t + 1], robot_step(solver.states()[t], u, dt));
   }
   EXPECT_GT(saturated, 10);
   EXPECT_GT(zero_rows, 0);
@@ -196,24 +204,26 @@ TEST(Ilqr, ControlsStayWithinLimitsWhereTheUnconstrainedOptimumWouldNot) {
   // Clamping the unconstrained optimum after the fact is feasible but worse.
   Vec8 x = x0;
   double clamped_cost = 0.0;
+  // The solver's own cost of that plan (its goal is still `goal`): running terms per tick, terminal at N.
+  const Cost<HolonomicArm>& J = solver.cost().cost();
+  int t = 0;
   for (const Vec4& u_free : free_solver.controls()) {
     const Vec4 u = u_free.cwiseMax(-limit).cwiseMin(limit);
-    clamped_cost += solver.cost().running(x, u);
-    x = robot_step(x, u, s.dt);
+    clamped_cost += J.running_value(t++, x, u);
+    x = robot_step(x, u, dt);
   }
-  clamped_cost += solver.cost().terminal(x, goal);
+  clamped_cost += J.terminal_value(N, x);
   EXPECT_LT(r.cost, 0.9 * clamped_cost);
 }
 
 TEST(Ilqr, PaperSceneFullHorizonReachesTheGoalClearOfObstacles) {
   const RobotParams robot;
-  IlqrSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
   const Vec2 goal(3.0, 1.2);
   const IlqrResult& r = solver.solve(robot_start_state(robot), goal, 80, {});
   ASSERT_FALSE(r.failed) << to_string(r.status);
   ASSERT_EQ(solver.controls().size(), 80u);
   ASSERT_EQ(solver.states().size(), 81u);
-  ASSERT_EQ(solver.end_effector_path().size(), 80u);
   EXPECT_LT(ee_error(solver, goal), 0.01);
   EXPECT_GT(clearance(solver).to_margin, 0.0);
   const Vec4 limit = robot_control_limit(robot);
@@ -222,9 +232,6 @@ TEST(Ilqr, PaperSceneFullHorizonReachesTheGoalClearOfObstacles) {
     EXPECT_GE(x.head<2>().minCoeff(), robot.base_radius);
     EXPECT_LE(x.head<2>().maxCoeff(), kWorld.x() - robot.base_radius);
   }
-  // The path is FK_E of the states 1..N.
-  for (int t = 0; t < 80; ++t)
-    EXPECT_EQ(solver.end_effector_path()[t], end_effector(robot, solver.states()[t + 1]));
 }
 
 TEST(Ilqr, MultiStartEscapesTheHingeMinimumBehindAWall) {
@@ -233,7 +240,7 @@ TEST(Ilqr, MultiStartEscapesTheHingeMinimumBehindAWall) {
   // minimum that a plain solve cannot leave.
   const RobotParams robot;
   const std::vector<Rect> wall{Rect{Vec2(2.0, 3.0), Vec2(0.4, 1.6)}};
-  IlqrSolver solver(robot, wall, kWorld, deterministic_settings(), 80);
+  ArmSolver solver(robot, wall, kWorld, deterministic_settings(), 80);
   Vec8 x0 = robot_start_state(robot);
   x0.head<2>() = Vec2(1.2, 3.0);
   const Vec2 goal(3.4, 3.0);
@@ -259,7 +266,7 @@ TEST(Ilqr, MultiStartEscapesTheHingeMinimumBehindAWall) {
 
 TEST(Ilqr, WarmStartFromTheShiftedPlanConvergesAtOnce) {
   const RobotParams robot;
-  IlqrSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
   const Vec2 goal(3.0, 1.2);
   Vec8 x = robot_start_state(robot);
   std::vector<Vec4> plan;
@@ -326,8 +333,8 @@ TEST(Ilqr, ReachGuessPutsTheEndEffectorOnTheGoalAtRest) {
 
 TEST(Ilqr, SameInputsGiveTheSameBits) {
   const RobotParams robot;
-  IlqrSolver a(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
-  IlqrSolver b(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver a(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
+  ArmSolver b(robot, paper_obstacles(), kWorld, deterministic_settings(), 80);
   const Vec2 goal(4.6, 3.1);
   a.solve_multistart(robot_start_state(robot), goal, 80, {});
   b.solve(robot_start_state(robot), Vec2(1, 1), 30, {});  // some unrelated history first
@@ -339,7 +346,7 @@ TEST(Ilqr, SameInputsGiveTheSameBits) {
 
 TEST(Ilqr, ReportsFailureAndLimits) {
   const RobotParams robot;
-  IlqrSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 20);
+  ArmSolver solver(robot, paper_obstacles(), kWorld, deterministic_settings(), 20);
   Vec8 bad = robot_start_state(robot);
   bad[rx::kTheta1] = std::nan("");
   const IlqrResult& r = solver.solve(bad, Vec2(3, 3), 20, {});
@@ -351,7 +358,7 @@ TEST(Ilqr, ReportsFailureAndLimits) {
 
   IlqrSettings capped = deterministic_settings();
   capped.max_iterations = 2;
-  IlqrSolver short_solver(robot, paper_obstacles(), kWorld, capped, 80);
+  ArmSolver short_solver(robot, paper_obstacles(), kWorld, capped, 80);
   const IlqrResult& c = short_solver.solve(robot_start_state(robot), Vec2(3, 3), 80, {});
   EXPECT_EQ(c.status, IlqrStatus::kIterationLimit);
   EXPECT_FALSE(c.failed);
@@ -359,7 +366,7 @@ TEST(Ilqr, ReportsFailureAndLimits) {
 
   IlqrSettings timed = deterministic_settings();
   timed.max_solve_time = 1e-12;  // s: expires before the first iteration
-  IlqrSolver timed_solver(robot, paper_obstacles(), kWorld, timed, 80);
+  ArmSolver timed_solver(robot, paper_obstacles(), kWorld, timed, 80);
   const IlqrResult& tr = timed_solver.solve(robot_start_state(robot), Vec2(3, 3), 80, {});
   EXPECT_EQ(tr.status, IlqrStatus::kTimeLimit);
   EXPECT_EQ(tr.iterations, 0);

@@ -6,7 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "planning/control/ilqr.hpp"
+#include "control/arm_solver.hpp"
+#include "planning/control/reach_guess.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -38,7 +39,7 @@ TEST(IlqrAllocation, SolvesAllocateNothingAfterConstruction) {
   for (const Vec2& c : {Vec2(2.0, 2.0), Vec2(4.0, 2.0), Vec2(2.0, 4.0), Vec2(4.0, 4.0)}) obstacles.push_back(Rect{c, Vec2(0.4, 0.4)});
   IlqrSettings settings;
   settings.max_solve_time = 0.0;
-  IlqrSolver solver(robot, obstacles, Vec2(6.0, 6.0), settings, 80);
+  test::ArmSolver solver(robot, obstacles, Vec2(6.0, 6.0), settings, 80);
   std::vector<Vec4> plan, guess;
   plan.reserve(80);
   guess.reserve(80);

@@ -6,8 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "planning/control/ilqr.hpp"
-#include "planning/control/robot_cost.hpp"
+#include "control/arm_solver.hpp"
+#include "planning/control/arm_cost.hpp"
+#include "planning/model/holonomic_arm.hpp"
 
 namespace bc {
 namespace {
@@ -47,7 +48,7 @@ TEST(Ilqr, BaseKeepsClearOfAMovingDiscOnItsWay) {
   robot.joints = Vec2(0.0, 0.0);  // arm stretched along +x: the end effector 1 m ahead of the base
   IlqrSettings settings;
   settings.max_solve_time = 0.0;
-  IlqrSolver solver(robot, {}, Vec2(6.0, 3.0), settings, 40);
+  test::ArmSolver solver(robot, {}, Vec2(6.0, 3.0), settings, 40);
   const Vec8 x0 = robot_start_state(robot);
   const Vec2 goal(4.0, 1.0);
   const auto min_distance = [&](const Vec2& c) {
@@ -74,16 +75,17 @@ namespace bc {
 namespace {
 
 TEST(ArmDiscPenalty, GradientMatchesFiniteDifferencesAndGripperIsFree) {
-  RobotParams robot;  // links 0.5, 0.5; gripper 0.2
+  const RobotParams params;  // links 0.5, 0.5; gripper 0.2
+  const HolonomicArm robot(params, 0.1);
   Vec8 x = Vec8::Zero();
   x.head<2>() = Vec2(1.0, 1.0);
   x[rx::kTheta1] = 0.3;
   x[rx::kTheta2] = -0.5;
-  const Vec2 elbow = elbow_position(robot, x);
+  const Vec2 elbow = elbow_position(params, x);
   // A point 0.05 m off link 1's middle, and one 0.05 m off link 2's colliding part.
   const Vec2 n1(-std::sin(0.3), std::cos(0.3));
   for (const Vec2& c : {Vec2(0.5 * (x.head<2>() + elbow) + 0.05 * n1), Vec2(elbow + 0.2 * Vec2(std::cos(-0.2), std::sin(-0.2)) + Vec2(0.0, 0.05))}) {
-    const ArmPenalty a = arm_disc_penalty(robot, x, c, 0.175, 100.0);
+    const ArmPenalty<4> a = arm_disc_penalty(robot, x, c, 0.175, 100.0);
     ASSERT_GT(a.value, 0.0);
     const double h = 1e-6;
     for (int i = 0; i < 4; ++i) {
@@ -97,7 +99,7 @@ TEST(ArmDiscPenalty, GradientMatchesFiniteDifferencesAndGripperIsFree) {
   }
   // The balloon in the open gripper, at the end effector itself: no penalty (the colliding part of
   // link 2 ends 0.2 m before the tip, beyond the 0.175 m margin).
-  EXPECT_EQ(arm_disc_penalty(robot, x, end_effector(robot, x), 0.175, 100.0).value, 0.0);
+  EXPECT_EQ(arm_disc_penalty(robot, x, end_effector(params, x), 0.175, 100.0).value, 0.0);
 }
 
 }  // namespace

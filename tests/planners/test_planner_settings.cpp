@@ -65,7 +65,7 @@ TEST(PlannerSettings, EachOverrideSetsItsOwnFieldAndNoOther) {
   const PlannerSettings s = planner_settings({{"solver.iterations", 9}, {"predictor.particles", 40}, {"cost.w_reach", 2.5}});
   EXPECT_EQ(s.reacher.ilqr.max_iterations, 9);
   EXPECT_EQ(s.particles, 40);
-  EXPECT_EQ(s.reacher.ilqr.cost.w_reach, 2.5);
+  EXPECT_EQ(s.reacher.cost.w_reach, 2.5);
   const PlannerSettings f = planner_settings({{"filter.second_order", 0}, {"filter.augment_phi", 1}, {"filter.q_vel", 0.5}});
   EXPECT_FALSE(f.filter.second_order);
   EXPECT_TRUE(f.filter.augment_phi);

@@ -5,8 +5,10 @@
 
 #include "app/sim/episode.hpp"
 #include "engine/scene.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/planners/goal_reacher.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 namespace {
@@ -64,14 +66,18 @@ TEST(GoalReacher, AllowsEndIterationsOnlyWhenFewTicksAreLeft) {
   // Within reach of the arm in 5 ticks, along the nonlinear FK: Gauss-Newton needs several steps.
   const Vec2 goal = end_effector(scene.robot, x) + Vec2(0.25, 0.3);
   // 80 ticks left: one iteration. 5 ticks left (a fresh reacher, so a cold start): more, up to 25.
-  GoalReacher early(settings);
+  GoalReacher<HolonomicArm> early(settings);
   early.reset(context);
-  PlanDebug d_early;
-  early.act(0, x, goal, d_early);
+  Belief d_early;
+  const Vec4 u = early.act(0, x, goal, d_early);
   EXPECT_EQ(d_early.solver_iterations, 1);
-  GoalReacher late(settings);
+  // The planned path is FK_E of the plan's states 1..T: the first is where this tick's command
+  // takes the end effector.
+  ASSERT_EQ(d_early.ee_path.size(), 80u);
+  EXPECT_EQ(d_early.ee_path.front(), end_effector(scene.robot, robot_step(x, u, scene.dt)));
+  GoalReacher<HolonomicArm> late(settings);
   late.reset(context);
-  PlanDebug d_late;
+  Belief d_late;
   late.act(75, x, goal, d_late);
   EXPECT_GT(d_late.solver_iterations, 1);
   EXPECT_LE(d_late.solver_iterations, 25);

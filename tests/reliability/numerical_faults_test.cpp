@@ -12,10 +12,12 @@
 
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
+#include "control/arm_solver.hpp"
 #include "engine/scene.hpp"
-#include "planning/control/ilqr.hpp"
 #include "planning/estimation/ekf.hpp"
+#include "planning/model/holonomic_arm.hpp"
 #include "planning/planners/goal_reacher.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 namespace {
@@ -106,7 +108,7 @@ TEST(NumericalFaults, AnIndefiniteCovarianceIsRepairedCountedAndEverySigmaStaysP
   const FaultyRun clean = run("ekf", {});
   EXPECT_EQ(clean.summary.faults.covariance_repairs, 0) << "the clean run needs no repair";
   FaultInjection f;
-  f.indefinite_covariance_ticks = {10, 30, 31};
+  f.planner.indefinite_covariance_ticks = {10, 30, 31};
   const FaultyRun r = run("ekf", f);
   expect_completed(r);
   expect_summary_counts_records(r);
@@ -127,7 +129,7 @@ TEST(NumericalFaults, AFailedSolveKeepsThePreviousPlanAndIsCounted) {
     const FaultyRun clean = run(planner, {});
     EXPECT_EQ(clean.summary.faults.solver_failures, 0) << "the clean run has no failed solve";
     FaultInjection f;
-    f.nan_goal_ticks = {21, 22, 23};
+    f.planner.nan_goal_ticks = {21, 22, 23};
     const FaultyRun r = run(planner, f);
     expect_completed(r);
     expect_summary_counts_records(r);
@@ -150,8 +152,8 @@ TEST(NumericalFaults, EveryFaultAtOnceInEveryPlannerStillReachesT) {
   FaultInjection f;
   f.nan_observation_ticks = {0, 1, 25};
   f.inf_observation_ticks = {2, 26};
-  f.indefinite_covariance_ticks = {3, 27, 39};
-  f.nan_goal_ticks = {0, 4, 28, 39};
+  f.planner.indefinite_covariance_ticks = {3, 27, 39};
+  f.planner.nan_goal_ticks = {0, 4, 28, 39};
   for (const std::string& planner : planner_names()) {
     SCOPED_TRACE(planner);
     const FaultyRun r = run(planner, f);
@@ -164,8 +166,8 @@ TEST(NumericalFaults, EveryFaultAtOnceInEveryPlannerStillReachesT) {
 TEST(NumericalFaults, TheLogCarriesEachTicksFaultsAndTheSummarysCounts) {
   FaultInjection f;
   f.nan_observation_ticks = {5};
-  f.indefinite_covariance_ticks = {10};
-  f.nan_goal_ticks = {12, 13};
+  f.planner.indefinite_covariance_ticks = {10};
+  f.planner.nan_goal_ticks = {12, 13};
   const FaultyRun r = run("ekf-pf", f);
   RecordingHeader h;
   h.scene = scene40();
@@ -268,7 +270,7 @@ TEST(NumericalFaults, ThePredictionRepairsAnIndefiniteCovarianceAndCountsIt) {
 TEST(NumericalFaults, TheSolverReportsANonFiniteGoalAsFailedAndARejectedHorizonThrows) {
   const Scene scene = paper_scene();
   const BalloonMap map = make_balloon_map(scene);
-  IlqrSolver solver(scene.robot, map.obstacles, map.world_size, IlqrSettings{}, 20);
+  test::ArmSolver solver(scene.robot, map.obstacles, map.world_size, IlqrSettings{}, 20);
   const Vec8 x0 = robot_start_state(scene.robot);
   for (const Vec2& goal : {Vec2(kNaN, 1.0), Vec2(1.0, kInf)}) {
     const IlqrResult& r = solver.solve(x0, goal, 20, {});
@@ -289,12 +291,12 @@ TEST(NumericalFaults, AFailedFirstSolveBrakesTheRobotAtItsLimits) {
   const Scene scene = paper_scene();
   BalloonOnlyWorld oracle(scene);
   World world(scene, 1);
-  GoalReacher reacher;
+  GoalReacher<HolonomicArm> reacher;
   reacher.reset(make_planner_context(scene, world, oracle));
   Vec8 x = robot_start_state(scene.robot);
   // Moving: 1 m/s and -0.05 m/s on the base, 3 rad/s and 0 on the joints.
   x.tail<4>() << 1.0, -0.05, 3.0, 0.0;
-  PlanDebug debug;
+  Belief debug;
   const Vec4 u = reacher.act(0, x, Vec2(kNaN, kNaN), debug);
   EXPECT_TRUE(debug.solver_failed);
   EXPECT_EQ(reacher.failures(), 1);
