@@ -28,6 +28,7 @@ const std::map<std::string, double>& documented_defaults() {
       {"cost.balloon_weight", 5000},    {"cost.balloon_clearance", 0.1},   {"cost.arm_clearance", 0.05},
       {"predictor.particles", 300},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
       {"filter.kick_full_covariance", 1}, {"filter.second_order", 1},      {"filter.augment_phi", 0},
+      {"filter.initial_velocity_std", 0.5},
   };
   return d;
 }
@@ -65,7 +66,7 @@ TEST(PlannerSettings, EachOverrideSetsItsOwnFieldAndNoOther) {
   const PlannerSettings s = planner_settings({{"solver.iterations", 9}, {"predictor.particles", 40}, {"cost.w_reach", 2.5}});
   EXPECT_EQ(s.reacher.ilqr.max_iterations, 9);
   EXPECT_EQ(s.particles, 40);
-  EXPECT_EQ(s.reacher.ilqr.cost.w_reach, 2.5);
+  EXPECT_EQ(s.reacher.cost.w_reach, 2.5);
   const PlannerSettings f = planner_settings({{"filter.second_order", 0}, {"filter.augment_phi", 1}, {"filter.q_vel", 0.5}});
   EXPECT_FALSE(f.filter.second_order);
   EXPECT_TRUE(f.filter.augment_phi);
