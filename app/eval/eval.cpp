@@ -10,6 +10,7 @@
 #include "app/eval/merge.hpp"
 #include "app/eval/paper_table.hpp"
 #include "app/eval/plot.hpp"
+#include "planning/planners/registry.hpp"
 #include "app/eval/report.hpp"
 #include "app/eval/result_csv.hpp"
 #include "app/eval/result_json.hpp"
