@@ -10,7 +10,6 @@
 #include "app/eval/merge.hpp"
 #include "app/eval/paper_table.hpp"
 #include "app/eval/plot.hpp"
-#include "planning/planners/registry.hpp"
 #include "app/eval/report.hpp"
 #include "app/eval/result_csv.hpp"
 #include "app/eval/result_json.hpp"
@@ -18,6 +17,7 @@
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
+#include "planning/planners/registry.hpp"
 
 namespace bc {
 namespace eval {
