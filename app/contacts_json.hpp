@@ -1,7 +1,7 @@
 #pragma once
 // The contacts that began in an episode (or a tick) as a JSON object of six counts, the same in the
-// episode log (docs/recording-format.md) and the eval JSON (docs/eval-format.md): one table of the
-// keys, in the order both write them. Header-only for the reason app/json_reader.hpp gives.
+// episode log (docs/recording-format.md) and the eval JSON (docs/eval-format.md): the keys are
+// engine/contact_pair.hpp's table, in its order. Header-only for the reason app/json_reader.hpp gives.
 #include <array>
 #include <limits>
 
@@ -12,30 +12,16 @@
 
 namespace bc {
 
-struct ContactCountKey {
-  const char* name;
-  int ContactCounts::*count;
-};
-
-inline constexpr std::array<ContactCountKey, 6> kContactCountKeys{{
-    {"base_obstacle", &ContactCounts::base_obstacle},
-    {"base_wall", &ContactCounts::base_wall},
-    {"base_balloon", &ContactCounts::base_balloon},
-    {"link_balloon", &ContactCounts::link_balloon},
-    {"balloon_obstacle", &ContactCounts::balloon_obstacle},
-    {"balloon_wall", &ContactCounts::balloon_wall},
-}};
-
-// The keys alone, for JsonReader::keys.
-inline constexpr std::array<const char*, kContactCountKeys.size()> contact_count_names() {
-  std::array<const char*, kContactCountKeys.size()> names{};
-  for (std::size_t i = 0; i < names.size(); ++i) names[i] = kContactCountKeys[i].name;
+// The keys alone, in kContactPairs' order, for JsonReader::keys.
+inline constexpr std::array<const char*, kContactPairs.size()> contact_count_names() {
+  std::array<const char*, kContactPairs.size()> names{};
+  for (std::size_t i = 0; i < names.size(); ++i) names[i] = kContactPairs[i].name;
   return names;
 }
 
 inline nlohmann::ordered_json contacts_json(const ContactCounts& c) {
   nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  for (const ContactCountKey& k : kContactCountKeys) j[k.name] = c.*k.count;
+  for (const ContactPairName& p : kContactPairs) j[p.name] = c[p.pair];
   return j;
 }
 
@@ -45,7 +31,7 @@ template <class Json>
 ContactCounts read_contact_counts(const JsonReader<Json>& in) {
   constexpr long long kMax = std::numeric_limits<int>::max();
   ContactCounts c;
-  for (const ContactCountKey& k : kContactCountKeys) c.*k.count = static_cast<int>(in.at(k.name).integer(0, kMax));
+  for (const ContactPairName& p : kContactPairs) c[p.pair] = static_cast<int>(in.at(p.name).integer(0, kMax));
   return c;
 }
 

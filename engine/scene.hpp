@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/contact_pair.hpp"
 #include "planning/model/balloon_map.hpp"
 #include "planning/model/robot_model.hpp"
 #include "planning/model/sensor.hpp"
@@ -40,6 +41,9 @@ struct ContactMatrix {
   bool link_balloon = true;
   bool balloon_obstacle = true;
   bool balloon_wall = true;
+
+  bool& operator[](ContactPair p);
+  bool operator[](ContactPair p) const { return const_cast<ContactMatrix&>(*this)[p]; }
 };
 
 struct Scene {

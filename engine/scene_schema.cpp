@@ -341,17 +341,13 @@ class SceneReader {
   void read_contacts() {
     const Entry* section = top_.find("contacts");
     if (section == nullptr) return;
-    const Entries c = r_.entries(section->value, section->pos, "contacts",
-                                 {"base_obstacle", "base_wall", "base_balloon", "link_balloon",
-                                  "balloon_obstacle", "balloon_wall"},
-                                 "a mapping of pair names to true or false");
-    ContactMatrix& m = s_.contacts;
-    if (const Entry* e = c.find("base_obstacle")) m.base_obstacle = r_.boolean(*e);
-    if (const Entry* e = c.find("base_wall")) m.base_wall = r_.boolean(*e);
-    if (const Entry* e = c.find("base_balloon")) m.base_balloon = r_.boolean(*e);
-    if (const Entry* e = c.find("link_balloon")) m.link_balloon = r_.boolean(*e);
-    if (const Entry* e = c.find("balloon_obstacle")) m.balloon_obstacle = r_.boolean(*e);
-    if (const Entry* e = c.find("balloon_wall")) m.balloon_wall = r_.boolean(*e);
+    std::vector<const char*> names;
+    for (const ContactPairName& p : kContactPairs) names.push_back(p.name);
+    const Entries c =
+        r_.entries(section->value, section->pos, "contacts", names, "a mapping of pair names to true or false");
+    for (const ContactPairName& p : kContactPairs) {
+      if (const Entry* e = c.find(p.name)) s_.contacts[p.pair] = r_.boolean(*e);
+    }
   }
 
   const Reader& r_;

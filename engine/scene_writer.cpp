@@ -100,12 +100,7 @@ std::string scene_to_yaml(const Scene& s) {
   o << "catch_radius: " << fmt(s.catch_radius) << "\n";
   const ContactMatrix& c = s.contacts;
   o << "contacts:\n";
-  o << "  base_obstacle: " << boolean_text(c.base_obstacle) << "\n";
-  o << "  base_wall: " << boolean_text(c.base_wall) << "\n";
-  o << "  base_balloon: " << boolean_text(c.base_balloon) << "\n";
-  o << "  link_balloon: " << boolean_text(c.link_balloon) << "\n";
-  o << "  balloon_obstacle: " << boolean_text(c.balloon_obstacle) << "\n";
-  o << "  balloon_wall: " << boolean_text(c.balloon_wall) << "\n";
+  for (const ContactPairName& p : kContactPairs) o << "  " << p.name << ": " << boolean_text(c[p.pair]) << "\n";
   return o.str();
 }
 

@@ -126,7 +126,7 @@ std::string join(const std::string& path, const std::string& key) {
 }
 
 // ` (did you mean 'x'?)` for a near miss, else the list of names.
-std::string suggest(const std::string& got, std::initializer_list<const char*> known) {
+std::string suggest(const std::string& got, const std::vector<const char*>& known) {
   if (const auto best = near_miss(got, std::vector<std::string>(known.begin(), known.end())))
     return "(did you mean '" + *best + "'?)";
   std::string list;
@@ -307,7 +307,11 @@ void Reader::check_bytes(const std::string& text) const {
 }
 
 Entries Reader::entries(const YAML::Node& n, Pos pos, const std::string& path,
-                        std::initializer_list<const char*> known,
+                        std::initializer_list<const char*> known, const std::string& expected) const {
+  return entries(n, pos, path, std::vector<const char*>(known), expected);
+}
+
+Entries Reader::entries(const YAML::Node& n, Pos pos, const std::string& path, const std::vector<const char*>& known,
                         const std::string& expected) const {
   const std::string here = path.empty() ? "(top level)" : path;
   if (!n.IsMap())

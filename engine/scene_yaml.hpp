@@ -88,6 +88,8 @@ class Reader {
   // ("" at the top level); expected says what the mapping should be, for a value of another type.
   Entries entries(const YAML::Node& n, Pos pos, const std::string& path,
                   std::initializer_list<const char*> known, const std::string& expected) const;
+  Entries entries(const YAML::Node& n, Pos pos, const std::string& path, const std::vector<const char*>& known,
+                  const std::string& expected) const;
 
   // `key` of `m`, whose parent is the dotted path `parent`; missing, a SceneError without position.
   const Entry& required(const Entries& m, const std::string& parent, const char* key,

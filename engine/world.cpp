@@ -24,17 +24,26 @@
 
 namespace bc {
 
+int& ContactCounts::operator[](ContactPair p) {
+  switch (p) {
+    case ContactPair::kBaseObstacle: return base_obstacle;
+    case ContactPair::kBaseWall: return base_wall;
+    case ContactPair::kBaseBalloon: return base_balloon;
+    case ContactPair::kLinkBalloon: return link_balloon;
+    case ContactPair::kBalloonObstacle: return balloon_obstacle;
+    case ContactPair::kBalloonWall: break;
+  }
+  return balloon_wall;
+}
+
 int ContactCounts::total() const {
-  return base_obstacle + base_wall + base_balloon + link_balloon + balloon_obstacle + balloon_wall;
+  int n = 0;
+  for (const ContactPairName& p : kContactPairs) n += (*this)[p.pair];
+  return n;
 }
 
 ContactCounts& ContactCounts::operator+=(const ContactCounts& o) {
-  base_obstacle += o.base_obstacle;
-  base_wall += o.base_wall;
-  base_balloon += o.base_balloon;
-  link_balloon += o.link_balloon;
-  balloon_obstacle += o.balloon_obstacle;
-  balloon_wall += o.balloon_wall;
+  for (const ContactPairName& p : kContactPairs) (*this)[p.pair] += o[p.pair];
   return *this;
 }
 

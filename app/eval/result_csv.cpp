@@ -16,16 +16,15 @@ std::string number(double v) { return std::isfinite(v) ? shortest_text(v) : ""; 
 
 std::string csv_text(const EvalResult& r) {
   std::ostringstream os;
-  os << "trial,seed,planner,eps,success,caught_at,reach_time_s,collisions,base_obstacle,base_wall,base_balloon,"
-        "link_balloon,balloon_obstacle,balloon_wall,nees_mean,observations_rejected,tick_ms_median,tick_ms_p99,"
-        "episode_ms\n";
+  os << "trial,seed,planner,eps,success,caught_at,reach_time_s,collisions,";
+  for (const ContactPairName& p : kContactPairs) os << p.name << ',';
+  os << "nees_mean,observations_rejected,tick_ms_median,tick_ms_p99,episode_ms\n";
   for (const auto& t : r.detail) {
-    const auto& c = t.contacts;
     os << t.trial << ',' << t.seed << ',' << t.planner << ',' << number(t.eps) << ',' << (t.success ? 1 : 0) << ','
        << (t.caught_at ? std::to_string(*t.caught_at) : "") << ','
-       << (t.caught_at ? number(*t.caught_at * r.dt) : "") << ',' << c.base_collisions() << ',' << c.base_obstacle << ','
-       << c.base_wall << ',' << c.base_balloon << ',' << c.link_balloon << ',' << c.balloon_obstacle << ','
-       << c.balloon_wall << ',' << (t.nees_mean ? number(*t.nees_mean) : "") << ',' << t.observations_rejected << ','
+       << (t.caught_at ? number(*t.caught_at * r.dt) : "") << ',' << t.contacts.base_collisions() << ',';
+    for (const ContactPairName& p : kContactPairs) os << t.contacts[p.pair] << ',';
+    os << (t.nees_mean ? number(*t.nees_mean) : "") << ',' << t.observations_rejected << ','
        << number(t.tick_ms_median) << ',' << number(t.tick_ms_p99) << ',' << number(t.episode_ms) << '\n';
   }
   return os.str();
