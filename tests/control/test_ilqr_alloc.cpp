@@ -8,6 +8,8 @@
 
 #include "control/arm_solver.hpp"
 #include "planning/control/reach_guess.hpp"
+#include "planning/model/differential_arm.hpp"
+#include "planning/control/arm_cost.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -61,6 +63,53 @@ TEST(IlqrAllocation, SolvesAllocateNothingAfterConstruction) {
   const long during = g_allocations.load() - before;
   EXPECT_EQ(during, 0);
   EXPECT_FALSE(solver.result().failed);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The same for the differential robot's planner problem (the generic expansion, its own guesses).
+
+TEST(IlqrAllocation, DifferentialSolvesAllocateNothingAfterConstruction) {
+  RobotParams p;
+  p.drive = Drive::kDifferential;
+  const DifferentialArm robot(p, 0.1);
+  std::vector<Rect> obstacles;
+  for (const Vec2& c : {Vec2(2.0, 2.0), Vec2(4.0, 2.0), Vec2(2.0, 4.0), Vec2(4.0, 4.0)}) obstacles.push_back(Rect{c, Vec2(0.4, 0.4)});
+  ArmCostSettings cost_settings;
+  cost_settings.w_reach = 10.0;
+  constexpr int N = 80;
+  ArmCost<DifferentialArm> cost(robot, cost_settings, obstacles, Vec2(6.0, 6.0), N);
+  const Vec4 limit = robot.control_limit();
+  const Problem<DifferentialArm> problem{robot, cost.cost(), -limit, limit};
+  Ilqr<DifferentialArm> solver(problem, IlqrSettings{}, N);
+  std::vector<Vec4> plan, guess;
+  plan.reserve(N);
+  guess.reserve(N);
+  std::vector<Vec2> balloon;  // a path crossing the robot's way, for the moving-disc node term
+  for (int t = 0; t <= N; ++t) balloon.push_back(Vec2(0.5 + 0.03 * t, 2.5 - 0.02 * t));
+  const std::vector<Vec4> none;
+  DifferentialArm::State x = robot.start_state();
+  const Vec2 goal(3.0, 3.0);
+
+  const long before = g_allocations.load();
+  cost.goal().set_goal(goal);
+  cost.moving_disc().set(balloon, 0.475, 5000.0, 0.195);
+  reach_guess(robot, x, goal, N, 0.5, guess);
+  solver.solve(x, N, none);  // the first solve too
+  solver.solve(x, N, guess);
+  solver.solve_multistart(x, N, none, 3, 5, [&](int i, std::vector<Vec4>& out) {
+    reach_guess(robot, x, goal, N, i == 0 ? 0.0 : (i == 1 ? 0.8 : -0.8), out);
+  });
+  solver.set_max_iterations(30);
+  for (int t = 0; t < 5; ++t) {  // a few ticks of the shrinking-horizon loop
+    plan = solver.controls();    // capacity reserved: a copy, no allocation
+    x = robot.step(x, plan[0]);
+    shift_plan(plan, N - t - 1);
+    solver.solve(x, N - t - 1, plan);
+  }
+  const long during = g_allocations.load() - before;
+  EXPECT_EQ(during, 0);
+  EXPECT_FALSE(solver.result().failed);
+  EXPECT_GT(solver.result().iterations, 0);
 }
 
 }  // namespace

@@ -1,13 +1,11 @@
 // The iLQR solver as a generic one: a dynamics and cost of the test's own with sizes unlike any
 // robot's (against the finite-horizon Riccati solution), the generic dynamics expansion against the
 // double integrator's fast path, the nonlinear differential-drive base reaching a goal behind it
-// without ever moving sideways, and no allocation in its solves.
+// without ever moving sideways (its solves allocate nothing: test_ilqr_alloc.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -18,32 +16,6 @@
 #include "planning/model/differential_arm.hpp"
 #include "planning/model/holonomic_arm.hpp"
 #include "planning/model/rng.hpp"
-
-// Allocations are counted at malloc, which every operator new of this binary reaches (libstdc++'s,
-// or the one test_ilqr_alloc.cpp replaces: a second replacement of operator new here would clash
-// with it at link time). Under AddressSanitizer, whose allocator owns malloc, the count is off.
-#if defined(__SANITIZE_ADDRESS__)
-#define BC_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define BC_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef BC_COUNT_MALLOC
-#define BC_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-
-#if BC_COUNT_MALLOC
-extern "C" void* __libc_malloc(std::size_t size);  // glibc's own allocator, which malloc forwards to
-extern "C" void* malloc(std::size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
-#endif
 
 namespace bc {
 namespace {
@@ -245,64 +217,6 @@ TEST(IlqrGeneric, DifferentialBaseReachesAGoalBehindItWithoutMovingSideways) {
   EXPECT_LT((robot.end_effector(x) - goal).norm(), 0.02)
       << "end effector at " << robot.end_effector(x).transpose() << ", goal " << goal.transpose();
   EXPECT_GT((x.head<2>() - x0.head<2>()).norm(), 0.45);  // the base had to move: the arm reaches 1 m
-}
-
-// ---------------------------------------------------------------------------------------------
-// (d) No allocation in a solve of the differential robot's planner problem.
-
-void* volatile g_sink = nullptr;
-
-TEST(IlqrGeneric, DifferentialSolvesAllocateNothingAfterConstruction) {
-#if !BC_COUNT_MALLOC
-  GTEST_SKIP() << "allocations are not counted under AddressSanitizer";
-#endif
-  // The counter counts: one operator new here is seen.
-  const long probe = g_mallocs.load();
-  g_sink = new char[64];
-  delete[] static_cast<char*>(g_sink);
-  ASSERT_GE(g_mallocs.load() - probe, 1);
-
-  RobotParams p;
-  p.drive = Drive::kDifferential;
-  const DifferentialArm robot(p, 0.1);
-  std::vector<Rect> obstacles;
-  for (const Vec2& c : {Vec2(2.0, 2.0), Vec2(4.0, 2.0), Vec2(2.0, 4.0), Vec2(4.0, 4.0)}) obstacles.push_back(Rect{c, Vec2(0.4, 0.4)});
-  ArmCostSettings cost_settings;
-  cost_settings.w_reach = 10.0;
-  constexpr int N = 80;
-  ArmCost<DifferentialArm> cost(robot, cost_settings, obstacles, Vec2(6.0, 6.0), N);
-  const Vec4 limit = robot.control_limit();
-  const Problem<DifferentialArm> problem{robot, cost.cost(), -limit, limit};
-  Ilqr<DifferentialArm> solver(problem, IlqrSettings{}, N);
-  std::vector<Vec4> plan, guess;
-  plan.reserve(N);
-  guess.reserve(N);
-  std::vector<Vec2> balloon;  // a path crossing the robot's way, for the moving-disc node term
-  for (int t = 0; t <= N; ++t) balloon.push_back(Vec2(0.5 + 0.03 * t, 2.5 - 0.02 * t));
-  const std::vector<Vec4> none;
-  DifferentialArm::State x = robot.start_state();
-  const Vec2 goal(3.0, 3.0);
-
-  const long before = g_mallocs.load();
-  cost.goal().set_goal(goal);
-  cost.moving_disc().set(balloon, 0.475, 5000.0, 0.195);
-  reach_guess(robot, x, goal, N, 0.5, guess);
-  solver.solve(x, N, none);  // the first solve too
-  solver.solve(x, N, guess);
-  solver.solve_multistart(x, N, none, 3, 5, [&](int i, std::vector<Vec4>& out) {
-    reach_guess(robot, x, goal, N, i == 0 ? 0.0 : (i == 1 ? 0.8 : -0.8), out);
-  });
-  solver.set_max_iterations(30);
-  for (int t = 0; t < 5; ++t) {  // a few ticks of the shrinking-horizon loop
-    plan = solver.controls();    // capacity reserved: a copy, no allocation
-    x = robot.step(x, plan[0]);
-    shift_plan(plan, N - t - 1);
-    solver.solve(x, N - t - 1, plan);
-  }
-  const long during = g_mallocs.load() - before;
-  EXPECT_EQ(during, 0);
-  EXPECT_FALSE(solver.result().failed);
-  EXPECT_GT(solver.result().iterations, 0);
 }
 
 }  // namespace

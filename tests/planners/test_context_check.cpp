@@ -50,13 +50,11 @@ std::vector<Case> cases(Drive drive) {
       {"an obstacle outside the world",
        [](PlannerContext& c) {
          c.map.obstacles[3].center = Vec2(4.0, 6.1);
-         c.wind.obstacle_centers[3] = c.map.obstacles[3].center;  // the two still agree
        },
        "map.obstacles[3].center[1]", "expected the obstacle inside the world [0, 6]"},
       {"an obstacle across the world's edge",
        [](PlannerContext& c) {
          c.map.obstacles[0].center = Vec2(0.1, 2.0);
-         c.wind.obstacle_centers[0] = c.map.obstacles[0].center;
        },
        "map.obstacles[0].center[0]", "expected the obstacle inside the world [0, 6]"},
       {"an obstacle of negative size", [](PlannerContext& c) { c.map.obstacles[2].size = Vec2(-0.4, 0.4); },
@@ -69,11 +67,6 @@ std::vector<Case> cases(Drive drive) {
        "robot.base[0] = 6.5", "expected the base disc inside the world"},
       {"the robot's disc across the wall", [](PlannerContext& c) { c.robot.base = Vec2(3.0, 0.1); },
        "robot.base[1] = 0.1", "expected the base disc inside the world, in [0.25, 5.75]"},
-      {"a wind obstacle centre away from the map's obstacle",
-       [](PlannerContext& c) { c.wind.obstacle_centers[1] = Vec2(4.0, 2.3); }, "wind.obstacle_centers[1]",
-       "expected map.obstacles[1].center, [4, 2]"},
-      {"a wind obstacle centre missing", [](PlannerContext& c) { c.wind.obstacle_centers.pop_back(); },
-       "wind.obstacle_centers.size() = 3", "expected one centre per obstacle of the map, 4"},
       {"a drive that is not the planner's robot model's",
        [drive](PlannerContext& c) { c.robot.drive = other_drive(drive); }, "robot.drive = " + wrong,
        "expected " + own + ", the planner's robot model"},
@@ -109,21 +102,6 @@ TEST(PlannerContextCheck, EveryCaseOfTheIssueIsRefusedNamingTheFieldHolonomic) {
 
 TEST(PlannerContextCheck, EveryCaseOfTheIssueIsRefusedNamingTheFieldDifferential) {
   expect_every_case_refused<DifferentialArm>();
-}
-
-// The message shows the value that is wrong: a centre off in y only is not reported by its x, which
-// agrees with the map ("wind.obstacle_centers[1][0] = 4 (expected ..., [4, 2])" would say nothing).
-TEST(PlannerContextCheck, AWindObstacleCentreOffInYShowsTheWrongValue) {
-  PlannerContext c = stand_in::paper_context(Drive::kHolonomic, 3);
-  c.wind.obstacle_centers[1] = Vec2(4.0, 2.3);  // the map's obstacle 1 is centred at (4, 2)
-  try {
-    make_planner<HolonomicArm>("ekf-pf")->reset(c);
-    FAIL() << "accepted";
-  } catch (const PlannerContextError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("wind.obstacle_centers[1]"), std::string::npos) << what;
-    EXPECT_NE(what.find("2.3"), std::string::npos) << what;
-  }
 }
 
 TEST(PlannerContextCheck, TheDefaultsThatBelongToOneSceneAreUnset) {
