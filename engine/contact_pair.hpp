@@ -26,4 +26,19 @@ inline constexpr std::array<ContactPairName, 6> kContactPairs{{
 
 constexpr const char* contact_pair_name(ContactPair p) { return kContactPairs[static_cast<std::size_t>(p)].name; }
 
+// The member of a per-pair record (ContactCounts, ContactMatrix: one member per pair, named as the
+// table names it) that holds pair p.
+template <class PerPair>
+constexpr auto& contact_pair_member(PerPair& r, ContactPair p) {
+  switch (p) {
+    case ContactPair::kBaseObstacle: return r.base_obstacle;
+    case ContactPair::kBaseWall: return r.base_wall;
+    case ContactPair::kBaseBalloon: return r.base_balloon;
+    case ContactPair::kLinkBalloon: return r.link_balloon;
+    case ContactPair::kBalloonObstacle: return r.balloon_obstacle;
+    case ContactPair::kBalloonWall: break;
+  }
+  return r.balloon_wall;
+}
+
 }  // namespace bc

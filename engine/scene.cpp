@@ -38,16 +38,4 @@ BalloonMap make_balloon_map(const Scene& scene) {
   return m;
 }
 
-bool& ContactMatrix::operator[](ContactPair p) {
-  switch (p) {
-    case ContactPair::kBaseObstacle: return base_obstacle;
-    case ContactPair::kBaseWall: return base_wall;
-    case ContactPair::kBaseBalloon: return base_balloon;
-    case ContactPair::kLinkBalloon: return link_balloon;
-    case ContactPair::kBalloonObstacle: return balloon_obstacle;
-    case ContactPair::kBalloonWall: break;
-  }
-  return balloon_wall;
-}
-
 }  // namespace bc

@@ -42,8 +42,8 @@ struct ContactMatrix {
   bool balloon_obstacle = true;
   bool balloon_wall = true;
 
-  bool& operator[](ContactPair p);
-  bool operator[](ContactPair p) const { return const_cast<ContactMatrix&>(*this)[p]; }
+  bool& operator[](ContactPair p) { return contact_pair_member(*this, p); }
+  bool operator[](ContactPair p) const { return contact_pair_member(*this, p); }
 };
 
 struct Scene {

@@ -24,18 +24,6 @@
 
 namespace bc {
 
-int& ContactCounts::operator[](ContactPair p) {
-  switch (p) {
-    case ContactPair::kBaseObstacle: return base_obstacle;
-    case ContactPair::kBaseWall: return base_wall;
-    case ContactPair::kBaseBalloon: return base_balloon;
-    case ContactPair::kLinkBalloon: return link_balloon;
-    case ContactPair::kBalloonObstacle: return balloon_obstacle;
-    case ContactPair::kBalloonWall: break;
-  }
-  return balloon_wall;
-}
-
 int ContactCounts::total() const {
   int n = 0;
   for (const ContactPairName& p : kContactPairs) n += (*this)[p.pair];

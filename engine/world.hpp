@@ -33,8 +33,8 @@ struct ContactCounts {
   int balloon_obstacle = 0;
   int balloon_wall = 0;
 
-  int& operator[](ContactPair p);
-  int operator[](ContactPair p) const { return const_cast<ContactCounts&>(*this)[p]; }
+  int& operator[](ContactPair p) { return contact_pair_member(*this, p); }
+  int operator[](ContactPair p) const { return contact_pair_member(*this, p); }
   int total() const;
   int base_collisions() const { return base_obstacle + base_wall; }
   ContactCounts& operator+=(const ContactCounts& o);
