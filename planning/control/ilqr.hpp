@@ -104,7 +104,7 @@ class Ilqr {
   // The problem is referenced, not copied: its cost's terms may change between solves (a new goal),
   // and it must outlive the solver. max_horizon: the longest horizon a solve may ask for, ticks; all
   // buffers are sized for it here.
-  Ilqr(const Problem<Dynamics>& problem, const IlqrSettings& settings = IlqrSettings{}, int max_horizon = 80);
+  explicit Ilqr(const Problem<Dynamics>& problem, const IlqrSettings& settings = IlqrSettings{}, int max_horizon = 80);
 
   // Plans `horizon` ticks (1..max_horizon) from x0. initial_controls is the first guess: missing
   // ticks are zero, extra ones ignored, all clamped to the limits first.

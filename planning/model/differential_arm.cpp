@@ -100,9 +100,9 @@ Eigen::Matrix<double, 2, DifferentialArm::kConfig> DifferentialArm::end_effector
 EndEffectorHessians<DifferentialArm::kConfig> DifferentialArm::end_effector_hessians(const State& x) const {
   const LinkAngles a = link_angles(x);
   using Row = Eigen::Matrix<double, kConfig, 1>;
-  Row g1 = Row::Zero(), g2 = Row::Zero();  // d alpha1 / d q, d alpha2 / d q
+  Row g1 = Row::Zero();  // d alpha1 / d q
   g1[dx::kHeading] = g1[dx::kTheta1] = 1.0;
-  g2 = g1;
+  Row g2 = g1;  // d alpha2 / d q
   g2[dx::kTheta2] = 1.0;
   const double l1 = params_.links[0], l2 = params_.links[1];
   EndEffectorHessians<kConfig> H;
