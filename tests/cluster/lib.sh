@@ -1,5 +1,7 @@
-# Shared by the cluster tests (sourced): the checks on a recipe's outputs, and a one-node Slurm
-# cluster on this machine, configured and run inside a temporary folder (docs/evaluation.md).
+# shellcheck shell=bash
+# Shared by the cluster tests (sourced): the checks on a recipe's outputs, a one-node Slurm cluster
+# on this machine and an sshd for two "hosts", each configured and run inside a temporary folder
+# (docs/evaluation.md). The caller sets repo, the checkout's root.
 
 die() { echo "FAIL: $*" >&2; exit 1; }
 say() { echo "cluster test: $*" >&2; }
@@ -11,10 +13,10 @@ need() {
   done
 }
 
-# The docs show each recipe file whole, in the fenced block after the line naming it
-# ("`examples/cluster/eval-array.sh`:"): fail when that block and the file differ.
+# docs/evaluation.md shows each recipe file whole, in the first fenced block after the line that
+# begins with the file's name in backticks: fail when that block and the file differ.
 check_docs_show() {
-  local file=$1 doc=$repo/docs/evaluation.md
+  local file=$1 doc=${repo:?}/docs/evaluation.md
   awk -v name="\`$file\`" '
     index($0, name) == 1 { found = 1; next }
     found == 1 && /^```/ { found = 2; next }
@@ -159,6 +161,7 @@ EOF
   wait_for slurmctld 30 $! "$dir/log/slurmctld.log" scontrol ping
   slurmd -D -N bc-node >"$dir/log/slurmd.out" 2>&1 &
   slurm_pids+=($!)
+  # shellcheck disable=SC2016 # expanded by that bash, at each poll
   wait_for "the node" 30 $! "$dir/log/slurmd.log" bash -c '[ "$(sinfo -h -N -o %t)" = idle ]'
 }
 
@@ -197,4 +200,51 @@ wait_job() {
       die "job $jid not finished after $seconds s; the queue: $(squeue -h -o '%i %T %r' | tr '\n' ',')"
     sleep 0.5
   done
+}
+
+# --- Two ssh "hosts" for GNU parallel ------------------------------------------------------------
+# sshd on a free port of 127.0.0.1 with its own host key, and in DIR a client config naming two hosts,
+# bc-host1 and bc-host2, both this sshd, logged into with a key of DIR as the current user. Remote
+# commands get BINDIR first on their PATH, as if balloon were installed there.
+sshd_pid=
+
+start_sshd() {
+  local dir=$1 bindir=$2 port sshd
+  sshd=$(command -v sshd || echo /usr/sbin/sshd)
+  port=$(free_port)
+  mkdir -m 700 "$dir"
+  ssh-keygen -q -t ed25519 -N '' -f "$dir/host_key"
+  ssh-keygen -q -t ed25519 -N '' -f "$dir/user_key"
+  cp "$dir/user_key.pub" "$dir/authorized_keys"
+  # StrictModes would refuse keys under /tmp, a folder everyone may write to.
+  cat >"$dir/sshd_config" <<EOF2
+Port $port
+ListenAddress 127.0.0.1
+HostKey $dir/host_key
+AuthorizedKeysFile $dir/authorized_keys
+PidFile $dir/sshd.pid
+PasswordAuthentication no
+KbdInteractiveAuthentication no
+PermitRootLogin prohibit-password
+StrictModes no
+SetEnv PATH=$bindir:/usr/local/bin:/usr/bin:/bin
+EOF2
+  cat >"$dir/config" <<EOF2
+Host bc-host1 bc-host2
+  HostName 127.0.0.1
+  Port $port
+  User $(id -un)
+  IdentityFile $dir/user_key
+  IdentitiesOnly yes
+  UserKnownHostsFile $dir/known_hosts
+  StrictHostKeyChecking yes
+  BatchMode yes
+EOF2
+  echo "[127.0.0.1]:$port $(cut -d' ' -f1,2 "$dir/host_key.pub")" >"$dir/known_hosts"
+  # sshd's privilege separation needs this folder; Debian's service creates it when it starts.
+  [ -d /run/sshd ] || mkdir -m 755 /run/sshd
+  # sshd re-executes itself for each connection, so it must be started by its absolute path.
+  "$sshd" -D -e -f "$dir/sshd_config" >"$dir/sshd.log" 2>&1 &
+  sshd_pid=$!
+  wait_for sshd 30 $sshd_pid "$dir/sshd.log" ssh -F "$dir/config" bc-host1 true
 }

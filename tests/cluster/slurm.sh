@@ -3,8 +3,9 @@
 # real Slurm cluster: one node on this machine, started here in a temporary folder (lib.sh). Queues
 # the array as 4 shards of a small evaluation, waits for the merge the recipe queues after it, and
 # checks every task, every shard and that the merged JSON equals the same evaluation run unsharded
-# (timing fields aside). Stops every daemon it started, on failure too. Needs the cluster group of
-# scripts/setup and root (slurmd starts the jobs).
+# (timing fields aside); then reruns one task alone as the docs say and merges again. Stops every
+# daemon it started, on failure too. Needs the cluster group of scripts/setup and root (slurmd
+# starts the jobs).
 # Usage: tests/cluster/slurm.sh [BALLOON]    (default build/release/app/balloon)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
@@ -55,6 +56,18 @@ done
 check_merge_equals_unsharded results/paper.json "$tmp/reference.json" $trials $planners $shards
 [ "$(wc -l <results/paper.csv)" = $((1 + trials * planners)) ] || die "results/paper.csv: not one row per episode"
 [ "$(head -c 4 results/paper.png | tail -c 3)" = PNG ] || die "results/paper.png: not a PNG"
+
+say "slurm: the array and its merge passed after $SECONDS s; now a rerun of one task"
+# The recovery the docs give for a lost task: shard 2 gone before the merge ran, queued again alone
+# with the number of shards, and the merge after it.
+rm results/paper.shard-2.json results/paper.json results/paper.csv results/paper.png
+ids=$(SHARDS=$shards TRIALS=$trials "$repo/examples/cluster/slurm-submit.sh" --array=2 --cpus-per-task=1)
+read -r jid mid <<<"$ids"
+wait_job "$mid" 120
+[ "$(job_states "$jid")" = "COMPLETED 0:0" ] || die "rerun of task 2, job $jid: $(job_states "$jid")"
+[ "$(job_states "$mid")" = "COMPLETED 0:0" ] || die "merge job $mid after the rerun: $(job_states "$mid")"
+check_shard results/paper.shard-2.json 2 $shards $trials
+check_merge_equals_unsharded results/paper.json "$tmp/reference.json" $trials $planners $shards
 
 stop_slurm
 check_slurm_stopped
