@@ -46,8 +46,11 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp ALIAS yaml-cpp)
 endif()
 
-# Headers are included by their path from the repository root: "planning/model/wind_field.hpp".
+# Headers are included by their path from the repository root: "planning/model/wind_field.hpp", but
+# each library's include root holds its own folder only, so that the compiler enforces the layers'
+# dependency direction (planning/cmake/bc_include_root.cmake).
 set(BC_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+include(planning/cmake/bc_include_root.cmake)
 
 add_subdirectory(planning)
 add_subdirectory(engine)

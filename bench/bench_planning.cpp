@@ -13,7 +13,7 @@
 
 #include "app/sim/episode.hpp"
 #include "app/sim/percentile.hpp"
-#include "bench/bench_common.hpp"
+#include "bench_common.hpp"
 #include "planning/control/arm_cost.hpp"
 #include "planning/control/ilqr.hpp"
 #include "planning/control/reach_guess.hpp"

@@ -33,11 +33,15 @@ else()
   set(bc_planning_flags bc_planning_flags)
 endif()
 # Headers are included by their path from the folder that holds planning/: "planning/model/types.hpp".
-# Installed, that folder is include/balloon_catch, so that planning/ is not a bare name in include/.
-get_filename_component(bc_planning_include_root ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+# In the build, each library has an include root of its own holding only its folder, so that the
+# compiler refuses a wrong-way include (model including estimation, say: cmake/bc_include_root.cmake).
+# Installed, the root is include/balloon_catch, so that planning/ is not a bare name in include/.
+# Headers in a folder's internal/ are the library's own: included by relative path, never installed.
+include(${CMAKE_CURRENT_LIST_DIR}/cmake/bc_include_root.cmake)
 set(bc_planning_install_include_root ${CMAKE_INSTALL_INCLUDEDIR}/balloon_catch)
 
 set(bc_planning_targets)
+set(bc_planning_folders)
 # bc_planning_library(name folder [dependencies...]): the library of one folder, also as bc::<folder>.
 function(bc_planning_library name folder)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
@@ -55,12 +59,13 @@ function(bc_planning_library name folder)
     set(scope INTERFACE)
   endif()
   target_compile_features(${name} ${scope} cxx_std_17)
-  target_include_directories(${name} ${scope}
-    $<BUILD_INTERFACE:${bc_planning_include_root}> $<INSTALL_INTERFACE:${bc_planning_install_include_root}>)
+  bc_include_root(${name} ${scope} planning/${folder} ${CMAKE_CURRENT_SOURCE_DIR}/${folder})
+  target_include_directories(${name} ${scope} $<INSTALL_INTERFACE:${bc_planning_install_include_root}>)
   target_link_libraries(${name} ${scope} Eigen3::Eigen ${ARGN})
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${folder})
   add_library(bc::${folder} ALIAS ${name})
   set(bc_planning_targets ${bc_planning_targets} ${name} PARENT_SCOPE)
+  set(bc_planning_folders ${bc_planning_folders} ${folder} PARENT_SCOPE)
 endfunction()
 
 # model: the wind field, the balloon's map-aware model, the robot's kinematics, seeded random streams.
@@ -82,8 +87,10 @@ set(bc_planning_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/bc_planning)
 install(TARGETS ${bc_planning_targets} EXPORT bc_planning_targets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/ DESTINATION ${bc_planning_install_include_root}/planning
-  FILES_MATCHING PATTERN "*.hpp")
+foreach(folder ${bc_planning_folders})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${folder} DESTINATION ${bc_planning_install_include_root}/planning
+    FILES_MATCHING PATTERN "*.hpp" PATTERN internal EXCLUDE)
+endforeach()
 install(EXPORT bc_planning_targets NAMESPACE bc:: FILE bc_planning-targets.cmake
   DESTINATION ${bc_planning_cmake_dir})
 configure_package_config_file(${CMAKE_CURRENT_SOURCE_DIR}/bc_planning-config.cmake.in

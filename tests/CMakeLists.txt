@@ -61,3 +61,36 @@ if(NOT BC_SANITIZE)
   set_tests_properties(Package.AnotherProjectBuildsOnTheInstalledPlanningLibrariesAndCatches PROPERTIES
     TIMEOUT 300 LABELS slow)
 endif()
+
+# The layers' dependency direction, as the compiler enforces it (planning/cmake/bc_include_root.cmake):
+# a source preprocessed with exactly the include path of a library's own sources finds the headers of
+# the libraries it links and not those of the libraries above it. Each case is one #include; a
+# refusal must be "No such file or directory" for that header, not some other error.
+#   bc_layer_check(library header FOUND|REFUSED)
+function(bc_layer_check library header expect)
+  string(MAKE_C_IDENTIFIER "${library}_${header}" id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/layering/${id}.cpp)
+  file(WRITE ${src} "#include \"${header}\"\n")
+  set(name "Layering.${library}.${expect}.${header}")
+  add_test(NAME ${name} COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -E -o ${src}.i
+    "-I$<JOIN:$<TARGET_PROPERTY:${library},INCLUDE_DIRECTORIES>,;-I>" ${src}
+    COMMAND_EXPAND_LISTS)
+  if(expect STREQUAL REFUSED)
+    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header}: No such file or directory")
+  endif()
+endfunction()
+bc_layer_check(bc_model planning/model/types.hpp FOUND)
+bc_layer_check(bc_model planning/estimation/ekf.hpp REFUSED)
+bc_layer_check(bc_model planning/control/ilqr.hpp REFUSED)
+bc_layer_check(bc_model engine/world.hpp REFUSED)
+bc_layer_check(bc_estimation planning/estimation/ekf.hpp FOUND)
+bc_layer_check(bc_estimation planning/model/balloon_model.hpp FOUND)
+bc_layer_check(bc_estimation planning/control/ilqr.hpp REFUSED)
+bc_layer_check(bc_estimation planning/planners/planner.hpp REFUSED)
+bc_layer_check(bc_control planning/control/ilqr.hpp FOUND)
+bc_layer_check(bc_control planning/estimation/ekf.hpp REFUSED)
+bc_layer_check(bc_planners planning/planners/registry.hpp FOUND)
+bc_layer_check(bc_planners engine/world.hpp REFUSED)
+bc_layer_check(bc_engine engine/world.hpp FOUND)
+bc_layer_check(bc_engine planning/estimation/ekf.hpp REFUSED)
+bc_layer_check(bc_engine app/sim/episode.hpp REFUSED)

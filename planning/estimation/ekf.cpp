@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "planning/estimation/gaussian.hpp"
+#include "internal/gaussian.hpp"
 
 namespace bc {
 namespace {

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "planning/estimation/gaussian.hpp"
+#include "internal/gaussian.hpp"
 
 namespace bc {
 

@@ -6,7 +6,7 @@
 
 #include "planning/estimation/ekf.hpp"
 #include "planning/estimation/robot_contact.hpp"
-#include "tests/estimation/still_air.hpp"
+#include "estimation/still_air.hpp"
 
 namespace bc {
 namespace {

@@ -1,6 +1,6 @@
 # Another project's view of the planning libraries (docs/library.md), run by CTest with cmake -P:
 #   1. install this build's planning libraries and their package into a fresh prefix, the headers under
-#      include/balloon_catch/planning (nothing under a bare include/planning);
+#      include/balloon_catch/planning (nothing under a bare include/planning, no private internal/ header);
 #   2. configure examples/own-robot against it (find_package(bc_planning)), warnings as errors, and
 #      build it, which compiles the installed headers with someone else's flags;
 #   3. run it: its derivatives must agree with their finite differences (--check); ekf-pf must catch
@@ -33,6 +33,12 @@ if(NOT EXISTS ${prefix}/lib/cmake/bc_planning/bc_planning-config.cmake
 endif()
 if(EXISTS ${prefix}/include/planning)
   message(FATAL_ERROR "install: ${prefix}/include/planning exists: the headers belong under include/balloon_catch")
+endif()
+# A library's private headers (a folder's internal/) are not part of the package.
+file(GLOB_RECURSE private_headers ${prefix}/include/*)
+list(FILTER private_headers INCLUDE REGEX "/internal/")
+if(private_headers OR NOT EXISTS ${SOURCE_DIR}/planning/estimation/internal/gaussian.hpp)
+  message(FATAL_ERROR "install: private headers installed (${private_headers}), or the test's example of one moved")
 endif()
 file(GLOB shared_libs ${prefix}/lib/libbc_*.so)
 run("configure (installed)" ${CMAKE_COMMAND} -S ${example} -B ${WORK_DIR}/installed
