@@ -3,44 +3,17 @@
 // the world's calibration against the reference prototype (about 5 % obstacle and 0 % wall
 // episodes in the paper scene, 40 % and 45 % in the gusty one), quoted in docs/engine.md:
 //   build/release/bench/bc_bench --benchmark_filter=WorldContactShares
-// The shares are the same in every iteration (seeds 1000 onwards); the time is Box2D's and the wind's.
+// The shares are the same in every iteration (seeds 1000 onwards: engine/world_stats.hpp); the time is
+// Box2D's and the wind's.
 #include <benchmark/benchmark.h>
 
-#include <cstdint>
 #include <string>
 
 #include "engine/scene.hpp"
-#include "engine/world.hpp"
+#include "engine/world_stats.hpp"
 
 namespace bc::bench {
 namespace {
-
-struct Shares {
-  double obstacle = 0.0, wall = 0.0, robot = 0.0;  // shares of episodes with at least one contact
-  double mean_speed = 0.0;                         // m/s, over all ticks of all episodes
-};
-
-Shares contact_shares(const Scene& scene, int episodes) {
-  Shares s;
-  long ticks = 0;
-  for (int e = 0; e < episodes; ++e) {
-    World world(scene, static_cast<std::uint64_t>(1000 + e));
-    while (!world.done()) {
-      world.step(Eigen::Vector4d::Zero());
-      s.mean_speed += world.balloon().tail<2>().norm();
-      ++ticks;
-    }
-    const ContactCounts& c = world.contacts();
-    s.obstacle += c.balloon_obstacle > 0;
-    s.wall += c.balloon_wall > 0;
-    s.robot += (c.base_balloon + c.link_balloon) > 0;
-  }
-  s.obstacle /= episodes;
-  s.wall /= episodes;
-  s.robot /= episodes;
-  s.mean_speed /= static_cast<double>(ticks);
-  return s;
-}
 
 // The paper scene (gusty: 0), or gusty.yaml's: the paper scene with turbulence 0.8 on the balloon (1).
 Scene contact_scene(bool gusty) {
@@ -56,9 +29,9 @@ Scene contact_scene(bool gusty) {
 void BM_WorldContactShares(benchmark::State& state) {
   const Scene scene = contact_scene(state.range(0) != 0);
   const int episodes = static_cast<int>(state.range(1));
-  Shares s;
+  ContactShares s;
   for (auto _ : state) {
-    s = contact_shares(scene, episodes);
+    s = free_balloon_contact_shares(scene, episodes);
     benchmark::DoNotOptimize(s);
   }
   state.SetLabel(scene.name);
