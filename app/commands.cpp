@@ -10,6 +10,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "app/json_writer.hpp"
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
 #include "app/sim/planner_overrides.hpp"
@@ -185,7 +186,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
                        : nlohmann::ordered_json{{"path", o.render.video}, {"codec", frames->codec()},
                                                 {"frames", frames->video_frames()}, {"fps", frames->fps()}};
       j["log"] = o.log.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.log);
-      out << j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
+      out << json_text(j) << "\n";
     } else {
       out << summary_text(summary, frames->codec()) << "\n";
     }

@@ -9,6 +9,7 @@
 
 #include "app/contacts_json.hpp"
 #include "app/json_reader.hpp"
+#include "app/json_writer.hpp"
 #include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 
@@ -28,8 +29,8 @@ namespace {
 // default, is written without it.
 constexpr const char* kDifferentialWord = "differential";
 
-// dump() never throws: invalid UTF-8 in a string is replaced rather than rejected.
-std::string dump(const Json& j) { return j.dump(-1, ' ', false, Json::error_handler_t::replace); }
+// One line of JSON in the app's number form (app/json_writer.hpp); never throws.
+std::string dump(const Json& j) { return json_text(j); }
 
 template <typename V>
 Json vec(const V& v) {

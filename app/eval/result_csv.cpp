@@ -9,8 +9,8 @@ namespace bc {
 namespace eval {
 namespace {
 
-// A cell: the shortest text that reads back to the same double; empty when it is not finite.
-std::string number(double v) { return std::isfinite(v) ? shortest_text(v) : ""; }
+// A cell: the number as the JSON documents write it (app/number_text.hpp); empty when not finite.
+std::string number(double v) { return std::isfinite(v) ? number_text(v) : ""; }
 
 }  // namespace
 

@@ -10,6 +10,7 @@
 
 #include "app/contacts_json.hpp"
 #include "app/json_reader.hpp"
+#include "app/json_writer.hpp"
 #include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
 
@@ -138,7 +139,7 @@ std::string to_json_text(const EvalResult& r) {
   }
   j["trials_detail"] = detail;
   j["scene_yaml"] = r.scene_yaml;
-  return j.dump(1) + "\n";
+  return json_text(j, 1) + "\n";
 }
 
 EvalResult parse_result(const std::string& text, const std::string& source) {
