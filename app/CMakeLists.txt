@@ -12,25 +12,76 @@ endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
-file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(FILTER srcs EXCLUDE REGEX ".*/main\\.cpp$")
-add_library(bc_app ${srcs})
-target_include_directories(bc_app PUBLIC ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(bc_app PUBLIC bc_sim nlohmann_json::nlohmann_json
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_highgui PRIVATE bc_flags)
-target_compile_definitions(bc_app PUBLIC BC_VERSION="${PROJECT_VERSION}")
+# Everything that needs OpenCV, behind app/draw_api.hpp: the renderer, the frame writer (video and
+# PNGs), the window and the evaluation's plot. The `balloon` command links none of it and loads it as
+# a module on first use: Debian's OpenCV brings about 250 shared libraries, a quarter of a second
+# before main() (docs/architecture.md).
+set(bc_draw_srcs renderer.cpp video.cpp frame_writer.cpp highgui_window.cpp draw_library.cpp eval/plot.cpp)
+# Who provides draw_api(): the module's loader (the command) or the linked-in code (bc_app).
+set(bc_draw_door_srcs draw_loader.cpp draw_linked.cpp draw_module.cpp)
 
-# eval: many seeded trials in parallel, their statistics, tables, JSON/CSV and the plot.
+# The frame layout both sides use (app/render_settings.hpp).
+add_library(bc_render_settings STATIC render_settings.cpp)
+target_link_libraries(bc_render_settings PUBLIC bc_sim PRIVATE bc_flags)
+
+# The commands without the drawing: the CLI, run, replay, play, the recorder and the key map; no OpenCV.
+file(GLOB core_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(TRANSFORM bc_draw_srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE bc_draw_paths)
+list(TRANSFORM bc_draw_door_srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE bc_draw_door_paths)
+list(REMOVE_ITEM core_srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/render_settings.cpp
+  ${bc_draw_paths} ${bc_draw_door_paths})
+
+# eval: many seeded trials in parallel, their statistics, tables, JSON/CSV (the plot is drawing code).
 file(GLOB eval_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
-if(eval_srcs)
-  add_library(bc_eval ${eval_srcs})
-  target_include_directories(bc_eval PUBLIC ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
-  find_package(Threads REQUIRED)
-  target_link_libraries(bc_eval PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads
-    opencv_core opencv_imgproc opencv_imgcodecs PRIVATE bc_flags)
-  target_link_libraries(bc_app PUBLIC bc_eval)
-endif()
+list(REMOVE_ITEM eval_srcs ${CMAKE_CURRENT_SOURCE_DIR}/eval/plot.cpp)
+add_library(bc_eval_core ${eval_srcs})
+target_include_directories(bc_eval_core PUBLIC ${BC_ROOT})
+target_link_libraries(bc_eval_core PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads PRIVATE bc_flags)
 
-add_executable(balloon main.cpp)
-target_link_libraries(balloon PRIVATE bc_app CLI11::CLI11 bc_flags)
+add_library(bc_app_core ${core_srcs})
+target_include_directories(bc_app_core PUBLIC ${BC_ROOT})
+target_link_libraries(bc_app_core PUBLIC bc_eval_core bc_render_settings bc_sim nlohmann_json::nlohmann_json
+  PRIVATE CLI11::CLI11 bc_flags ${CMAKE_DL_LIBS})
+target_compile_definitions(bc_app_core PUBLIC BC_VERSION="${PROJECT_VERSION}")
+
+# The drawing code; static, position-independent, so that both the module and bc_app take it in.
+add_library(bc_draw STATIC ${bc_draw_srcs})
+target_include_directories(bc_draw PUBLIC ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(bc_draw PUBLIC bc_eval_core bc_render_settings bc_sim
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_highgui PRIVATE bc_flags)
+set_target_properties(bc_draw PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The drawing module the command loads. Self-contained (-z defs) and exporting only its entry
+# point: the copies of the project's static libraries inside it stay its own.
+add_library(balloon_draw MODULE draw_module.cpp)
+target_link_libraries(balloon_draw PRIVATE bc_draw bc_flags)
+target_link_options(balloon_draw PRIVATE LINKER:-z,defs LINKER:--exclude-libs,ALL)
+set_target_properties(balloon_draw PROPERTIES PREFIX "" OUTPUT_NAME balloon-draw
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+# The whole app linked in, drawing included: what the tests, the benchmarks and other programs link.
+add_library(bc_draw_linked STATIC draw_linked.cpp)
+target_link_libraries(bc_draw_linked PUBLIC bc_draw PRIVATE bc_flags)
+add_library(bc_app INTERFACE)
+target_link_libraries(bc_app INTERFACE bc_app_core bc_draw_linked bc_draw)
+# bc_eval: the evaluation with its plot, linked in.
+add_library(bc_eval INTERFACE)
+target_link_libraries(bc_eval INTERFACE bc_eval_core bc_draw_linked bc_draw)
+
+# The command: no OpenCV; it finds balloon-draw.so beside itself (build tree) or in
+# ${CMAKE_INSTALL_LIBDIR}/balloon (installed tree), relative to its own path.
+set(bc_draw_install_dir ${CMAKE_INSTALL_LIBDIR}/balloon)
+file(RELATIVE_PATH bc_draw_relative_dir ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}
+  ${CMAKE_INSTALL_PREFIX}/${bc_draw_install_dir})
+add_executable(balloon main.cpp draw_loader.cpp)
+target_link_libraries(balloon PRIVATE bc_app_core CLI11::CLI11 bc_flags ${CMAKE_DL_LIBS})
+target_compile_definitions(balloon PRIVATE BC_DRAW_MODULE_NAME="$<TARGET_FILE_NAME:balloon_draw>"
+  BC_DRAW_MODULE_DIR="${bc_draw_relative_dir}")
+# Building the command builds what it loads.
+add_dependencies(balloon balloon_draw)
+
+install(TARGETS balloon RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS balloon_draw LIBRARY DESTINATION ${bc_draw_install_dir})

@@ -1,16 +1,21 @@
 #pragma once
 // Where the frames of an episode go: an MP4, PNG snapshots, and (for tests and `play`) a callback.
-// Shared by run and replay (and later play), so that they render the same frame sequence the same
-// way. Every file is written under a temporary name and renamed on commit() (app/sim/output_files.hpp).
+// Shared by run and replay (and play), so that they render the same frame sequence the same way.
+// Every file is written under a temporary name and renamed on commit() (app/sim/output_files.hpp).
+// The drawing itself is the drawing module's (app/draw_api.hpp, app/frame_writer.hpp), reached only
+// when something is to be drawn: a run with none of these outputs never loads it.
+#include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "app/draw_api.hpp"
+#include "app/render_settings.hpp"
 #include "app/sim/output_files.hpp"
-#include "app/renderer.hpp"
-#include "app/video.hpp"
+#include "app/video_codecs.hpp"
 
 namespace bc {
 
@@ -25,11 +30,16 @@ struct RenderOptions {
   std::string codec = "auto";  // auto (avc1, else mp4v) | avc1 | mp4v
   // Sees every frame drawn (after the video and PNGs have it); null: frames are drawn only for the
   // video and the PNGs.
+  // cv::Mat stays opaque here; a caller that looks at the pixels includes OpenCV itself.
   std::function<void(const cv::Mat& frame, int tick, int sub, bool final)> on_frame;
 };
 
 // The PNG snapshot name of a tick: DIR/tick-0080.png.
-std::string png_path(const std::string& dir, int tick);
+inline std::string png_path(const std::string& dir, int tick) {
+  char name[32];
+  std::snprintf(name, sizeof name, "tick-%04d.png", tick);
+  return (std::filesystem::path(dir) / name).string();
+}
 
 class FrameOutputs {
  public:
@@ -40,15 +50,16 @@ class FrameOutputs {
   // named twice, then the log, then the frames.
   static std::optional<std::string> check(const RenderOptions& options, const std::string& log, int ticks, bool force);
 
-  // Opens the video under its temporary name and creates the PNG directory. Throws
-  // std::runtime_error if the video cannot be opened with any codec.
+  // When anything is to be drawn: opens the video under its temporary name and creates the PNG
+  // directory. Throws std::runtime_error if the video cannot be opened with any codec, or the
+  // drawing module cannot be loaded.
   FrameOutputs(const Scene& scene, const RenderOptions& options);
   ~FrameOutputs();
-  FrameOutputs(const FrameOutputs&) = delete;  // the frame stream calls back into this object
+  FrameOutputs(const FrameOutputs&) = delete;
   FrameOutputs& operator=(const FrameOutputs&) = delete;
 
   // Whether anything is drawn at all.
-  bool active() const;
+  bool active() const { return sink_ != nullptr; }
   // Records t = 0..k in order; the last one before finish() is shown as the final frame.
   void push(const TickRecord& r);
   // Draws the final frame and finalises the video (still under its temporary name).
@@ -58,36 +69,22 @@ class FrameOutputs {
   // Removes whatever was written (and the PNG directory, if it was created and is left empty).
   void discard();
 
-  const Renderer& renderer() const { return renderer_; }
   // For play: the overlays and the extra HUD line of the frames drawn from now on (its keys 1 to 6
   // and the manual-mode score change them mid-episode).
-  void set_overlays(const Overlays& overlays) { renderer_.overlays() = overlays; }
-  void set_hud_note(std::string note) { stream_.set_hud_note(std::move(note)); }
-  int frames() const { return stream_.frames(); }
-  int video_frames() const { return video_.frames(); }
-  int pngs() const { return pngs_; }
+  void set_overlays(const Overlays& overlays);
+  void set_hud_note(std::string note);
+  int frames() const;
+  int video_frames() const;
+  int pngs() const;
   double fps() const { return fps_; }
-  const std::string& codec() const { return codec_; }  // empty without a video
-  double draw_seconds() const { return stream_.draw_seconds(); }
-  double encode_seconds() const { return video_.encode_seconds(); }
-  // "render: N frames WxH: drawing X frames/s; drawing + encoding (codec) Y frames/s".
+  const std::string& codec() const;  // empty without a video
+  // "render: N frames WxH: drawing X frames/s; drawing + encoding (codec) Y frames/s"; empty when
+  // nothing was drawn.
   std::string speed_line() const;
 
  private:
-  void on_frame(const cv::Mat& frame, int tick, int sub, bool final);
-  bool wants_png(int tick, int sub, bool final) const;
-
-  RenderOptions options_;
-  Renderer renderer_;
-  FrameStream stream_;
-  std::unique_ptr<PendingFile> video_file_;
-  VideoOut video_;
-  std::string codec_;
+  std::unique_ptr<FrameSink> sink_;  // null: nothing to draw
   double fps_ = 0.0;
-  bool created_png_dir_ = false;
-  int pngs_ = 0;
-  std::vector<std::string> png_written_;
-  bool finished_ = false;
 };
 
 }  // namespace bc

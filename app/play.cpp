@@ -7,14 +7,14 @@
 #include <deque>
 #include <filesystem>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <ostream>
 #include <stdexcept>
 
 #include "app/commands.hpp"
 #include "app/keys.hpp"
 #include "app/recorder.hpp"
-#include "app/renderer.hpp"
+#include "app/draw_api.hpp"
+#include "app/render_settings.hpp"
 #include "app/sim/episode.hpp"
 #include "app/sim/planner_overrides.hpp"
 #include "app/text.hpp"
@@ -107,14 +107,6 @@ class Play {
         seed_(o.seed),
         planner_(o.planner),
         overlays_(o.render.overlays),
-        renderer_(scene, [&] {
-          RenderSettings s;
-          s.width = o.render.width;
-          s.height = o.render.height;
-          s.hud_height = o.render.hud_height;
-          s.overlays = o.render.overlays;
-          return s;
-        }()),
         snapshot_dir_(snapshot_dir(o)) {}
   ~Play() {
     if (files_) files_->discard();  // an exception left the episode unfinished
@@ -127,7 +119,7 @@ class Play {
     if (!o_.quiet && !o_.settings.empty())
       err_ << settings_note(o_.settings) << "\n";
     start_episode(std::nullopt);
-    if (o_.window) window_ = std::make_unique<Window>("balloon play: " + scene_.name);
+    if (o_.window) window_ = open_window("balloon play: " + scene_.name);
     std::size_t next = 0;  // the script entry being taken
     int left = script_.entries.empty() ? 0 : script_.entries.front().count;
     auto take = [&] {
@@ -342,9 +334,15 @@ class Play {
     in.alpha = 0.0;
     in.caught_at = episode_->world().caught_at();
     in.hud_note = hud_note();
-    renderer_.overlays() = overlays_;
-    renderer_.draw(in, frame_);
-    return frame_;
+    if (!drawer_) {
+      RenderSettings s;
+      s.width = o_.render.width;
+      s.height = o_.render.height;
+      s.hud_height = o_.render.hud_height;
+      s.overlays = o_.render.overlays;
+      drawer_ = draw_api().frame_drawer(scene_, s);
+    }
+    return drawer_->draw(in, overlays_);
   }
 
   void snapshot() {
@@ -352,7 +350,7 @@ class Play {
     const cv::Mat& f = current_frame();
     std::error_code ec;
     fs::create_directories(snapshot_dir_, ec);
-    const bool ok = write_atomically(path, [&](const std::string& tmp) { return cv::imwrite(tmp, f); });
+    const bool ok = write_atomically(path, [&](const std::string& tmp) { return draw_api().write_png(tmp, f); });
     if (!ok) {
       err_ << "balloon play: " << path << ": cannot write the snapshot\n";
     } else if (!o_.quiet) {
@@ -427,7 +425,6 @@ class Play {
   std::uint64_t seed_;
   std::string planner_;
   Overlays overlays_;
-  Renderer renderer_;  // snapshots and the window's still frames
   std::string snapshot_dir_;
   std::unique_ptr<Episode> episode_;
   int episodes_ = 0;  // started so far
@@ -438,7 +435,7 @@ class Play {
   int catches_ = 0;
   int manual_since_ = 0;
   std::optional<double> catch_seconds_;
-  cv::Mat frame_;
+  std::unique_ptr<FrameDrawer> drawer_;  // snapshots and the window's still frames, made on first use
   std::unique_ptr<Window> window_;
   std::deque<std::string> live_;
   Clock::time_point deadline_ = Clock::now();

@@ -92,13 +92,6 @@ Camera Camera::fit(const Vec2& world_size, double x0, double y0, double w, doubl
   return c;
 }
 
-int sub_frames(double dt, double fps_min) {
-  if (!(dt > 0.0) || !std::isfinite(dt)) return 1;
-  return std::max(1, static_cast<int>(std::ceil(fps_min * dt - 1e-9)));
-}
-
-double video_fps(double dt, double fps_min) { return sub_frames(dt, fps_min) / dt; }
-
 Renderer::Renderer(const Scene& scene, const RenderSettings& settings) : scene_(scene), settings_(settings) {
   settings_.width = std::max(settings_.width, 16);
   settings_.height = std::max(settings_.height, 16);

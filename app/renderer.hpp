@@ -16,6 +16,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "app/render_settings.hpp"
 #include "app/sim/tick_record.hpp"
 #include "engine/scene.hpp"
 
@@ -33,29 +34,6 @@ struct Camera {
   // Continuous pixel coordinates of a world point: (column, row); pixel (i, j) covers [i, i+1).
   cv::Point2d to_pixel(const Vec2& p) const { return {origin_x + scale * p.x(), origin_y - scale * p.y()}; }
   double to_pixels(double metres) const { return scale * metres; }
-};
-
-// Each overlay can be switched off (`--no-ring` etc.; `play` toggles them with keys 1 to 6).
-struct Overlays {
-  bool ring = true;       // the observation (black ring) and its 1-sigma noise scale around the balloon
-  bool estimate = true;   // the EKF estimate (blue dot) and its 1-sigma position ellipse
-  bool goal = true;       // the predicted goal (green dot)
-  bool particles = true;  // the predictor's particles (faint points)
-  bool plan = true;       // the planned end-effector path (polyline)
-  bool hud = true;        // text panel and legend
-};
-
-// A HUD strip at least this tall (px) shows FrameInput::hud_note on a line of its own; a shorter one
-// appends the note to the second line.
-constexpr int kHudNoteHeight = 100;
-
-struct RenderSettings {
-  int width = 800;            // px
-  int height = 800;           // px
-  int hud_height = 80;        // px, the strip at the top kept for the HUD (kept even with the HUD off,
-                              // so that the camera does not depend on the overlays)
-  double frames_per_second_min = 30.0;  // real-time playback rate the sub-frames must reach
-  Overlays overlays;
 };
 
 // Colours (BGR). The estimate's blue and the goal's green are used by nothing else, so that tests can
@@ -79,21 +57,6 @@ inline const cv::Scalar kPlan(200, 0, 200);
 inline const cv::Scalar kFlash(0, 200, 255);
 inline const cv::Scalar kText(30, 30, 30);
 }  // namespace colors
-
-// Sub-frames per tick: ceil(fps_min * dt), at least 1; a 1e-9 slack keeps 30 * 0.1 at 3.
-int sub_frames(double dt, double fps_min = 30.0);
-// The video's frame rate S / dt, frames per second.
-double video_fps(double dt, double fps_min = 30.0);
-
-// What one frame shows: record `a` (state t) moved towards `b` (state t+1) by alpha in [0, 1).
-// With b null or alpha 0, exactly `a` (the final frame, and the PNG snapshots).
-struct FrameInput {
-  const TickRecord* a = nullptr;
-  const TickRecord* b = nullptr;
-  double alpha = 0.0;
-  std::optional<int> caught_at;  // the first tick whose record is caught (drives the flash)
-  std::string hud_note;          // an extra HUD line (play's score); empty for run and replay
-};
 
 class Renderer {
  public:

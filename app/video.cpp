@@ -5,12 +5,6 @@
 
 namespace bc {
 
-std::string codec_description(const std::string& fourcc) {
-  if (fourcc == "avc1") return "H.264 (avc1)";
-  if (fourcc == "mp4v") return "MPEG-4 part 2 (mp4v)";
-  return fourcc;
-}
-
 VideoOut::~VideoOut() { release(); }
 
 bool VideoOut::open(const std::string& path, double fps, cv::Size size, const VideoSettings& settings) {

@@ -8,15 +8,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "app/video_codecs.hpp"
+
 namespace bc {
 
 struct VideoSettings {
   // Codecs to try in order: "avc1" (H.264), "mp4v" (MPEG-4 part 2). `--codec auto` is both.
   std::vector<std::string> codecs = {"avc1", "mp4v"};
 };
-
-// A human name for a fourcc: "H.264 (avc1)", "MPEG-4 part 2 (mp4v)".
-std::string codec_description(const std::string& fourcc);
 
 class VideoOut {
  public:

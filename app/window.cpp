@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <opencv2/highgui.hpp>
 
+#include "app/draw_api.hpp"
 #include "app/keys.hpp"
 
 namespace bc {
@@ -78,24 +78,6 @@ std::optional<std::string> key_from_code(int code) {
   return std::nullopt;
 }
 
-Window::Window(std::string title) : title_(std::move(title)) {
-  cv::namedWindow(title_, cv::WINDOW_AUTOSIZE);
-}
-
-Window::~Window() {
-  cv::destroyWindow(title_);
-  cv::waitKey(1);  // lets the backend process the close
-}
-
-void Window::show(const cv::Mat& frame) {
-  cv::imshow(title_, frame);
-  shown_ = true;
-}
-
-int Window::wait_key(int ms) { return cv::waitKeyEx(std::max(1, ms)); }
-
-bool Window::closed() const {
-  return shown_ && cv::getWindowProperty(title_, cv::WND_PROP_VISIBLE) < 1.0;
-}
+std::unique_ptr<Window> open_window(const std::string& title) { return draw_api().window(title); }
 
 }  // namespace bc

@@ -1,11 +1,15 @@
 #pragma once
-// The on-screen window of `balloon play --window` (OpenCV highgui). highgui (the Qt backend on
-// Debian) aborts the whole process when it cannot reach a display, which nothing can catch: so
-// display_problem() must be asked first, and a Window made only when it has no objection.
+// The on-screen window of `balloon play --window` (OpenCV highgui, in the drawing module:
+// app/highgui_window.cpp). highgui (the Qt backend on Debian) aborts the whole process when it
+// cannot reach a display, which nothing can catch: so display_problem() must be asked first, and a
+// Window opened only when it has no objection. No OpenCV here: frames come as the opaque cv::Mat.
+#include <memory>
 #include <optional>
 #include <string>
 
-#include <opencv2/core.hpp>
+namespace cv {
+class Mat;
+}
 
 namespace bc {
 
@@ -22,21 +26,15 @@ std::optional<std::string> key_from_code(int code);
 
 class Window {
  public:
-  // Opens the window (call only when display_problem() is empty).
-  explicit Window(std::string title);
-  ~Window();
-  Window(const Window&) = delete;
-  Window& operator=(const Window&) = delete;
-
-  void show(const cv::Mat& frame);
+  virtual ~Window() = default;
+  virtual void show(const cv::Mat& frame) = 0;
   // Waits up to `ms` (at least 1, which also lets the window repaint) for a key; the raw code or -1.
-  int wait_key(int ms);
+  virtual int wait_key(int ms) = 0;
   // Whether the user closed the window.
-  bool closed() const;
-
- private:
-  std::string title_;
-  bool shown_ = false;
+  virtual bool closed() const = 0;
 };
+
+// Opens the window through the drawing module (call only when display_problem() is empty).
+std::unique_ptr<Window> open_window(const std::string& title);
 
 }  // namespace bc

@@ -5,11 +5,12 @@
 #include <ostream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
+#include "app/draw_api.hpp"
 #include "app/eval/eval_files.hpp"
 #include "app/eval/merge.hpp"
 #include "app/eval/paper_table.hpp"
-#include "app/eval/plot.hpp"
 #include "app/eval/report.hpp"
 #include "app/eval/result_csv.hpp"
 #include "app/eval/result_json.hpp"
@@ -97,10 +98,15 @@ bool write_outputs(const EvalResult& r, const std::string& json, const std::stri
   text_out(csv, csv_text(r));
   if (!table.empty()) text_out(table, paper_table_text(r, *table_format_of(table)));
   if (!plot.empty()) {
-    if (write_plot(r, plot)) {
-      err << "wrote " << plot << "\n";
-    } else {
-      err << who << ": cannot write " << plot << "\n";
+    try {
+      if (draw_api().write_plot(r, plot)) {
+        err << "wrote " << plot << "\n";
+      } else {
+        err << who << ": cannot write " << plot << "\n";
+        ok = false;
+      }
+    } catch (const std::runtime_error& e) {  // the drawing module cannot be loaded
+      err << who << ": cannot write " << plot << ": " << one_line(e.what()) << "\n";
       ok = false;
     }
   }
