@@ -62,14 +62,15 @@ target_link_options(balloon_draw PRIVATE LINKER:-z,defs LINKER:--exclude-libs,AL
 set_target_properties(balloon_draw PROPERTIES PREFIX "" OUTPUT_NAME balloon-draw
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
-# The whole app linked in, drawing included: what the tests, the benchmarks and other programs link.
-add_library(bc_draw_linked STATIC draw_linked.cpp)
-target_link_libraries(bc_draw_linked PUBLIC bc_draw PRIVATE bc_flags)
-add_library(bc_app INTERFACE)
-target_link_libraries(bc_app INTERFACE bc_app_core bc_draw_linked bc_draw)
-# bc_eval: the evaluation with its plot, linked in.
+# The drawing linked in, for the tests, the benchmarks and other programs: bc_eval (the evaluation
+# with its plot) and bc_app (everything). draw_linked.cpp is compiled into each program that links
+# them, since as a member of a static library it would have to come after the libraries that call
+# draw_api() and before bc_draw, which calls back into them.
 add_library(bc_eval INTERFACE)
-target_link_libraries(bc_eval INTERFACE bc_eval_core bc_draw_linked bc_draw)
+target_sources(bc_eval INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/draw_linked.cpp)
+target_link_libraries(bc_eval INTERFACE bc_eval_core bc_draw)
+add_library(bc_app INTERFACE)
+target_link_libraries(bc_app INTERFACE bc_app_core bc_eval)
 
 # The command: no OpenCV; it finds balloon-draw.so beside itself (build tree) or in
 # ${CMAKE_INSTALL_LIBDIR}/balloon (installed tree), relative to its own path.

@@ -73,7 +73,8 @@ TEST_P(NothingDrawn, LoadsNoOpenCvLibrary) {
 INSTANTIATE_TEST_SUITE_P(Commands, NothingDrawn,
                          ::testing::Values("--version", "scene check assets/scenes/paper.yaml", "settings",
                                            "run --scene assets/scenes/paper.yaml --seed 1 --quiet",
-                                           "eval --scene assets/scenes/paper.yaml --trials 2 --planners naive"));
+                                           "eval --scene assets/scenes/paper.yaml --trials 2 --planners naive",
+                                           "play --scene assets/scenes/paper.yaml --keys assets/keys/manual-catch.keys --quiet"));
 
 TEST(LeanStart, APngRunLoadsTheDrawingModuleBesideTheExecutable) {
   Scratch dir;
