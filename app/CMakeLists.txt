@@ -55,10 +55,14 @@ target_link_libraries(bc_draw PUBLIC bc_eval_core bc_render_settings bc_sim
 set_target_properties(bc_draw PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The drawing module the command loads. Self-contained (-z defs) and exporting only its entry
-# point: the copies of the project's static libraries inside it stay its own.
+# point: the copies of the project's static libraries inside it stay its own. Under the sanitizers
+# the module leaves their runtime to the executable, hence no -z defs there.
 add_library(balloon_draw MODULE draw_module.cpp)
 target_link_libraries(balloon_draw PRIVATE bc_draw bc_flags)
-target_link_options(balloon_draw PRIVATE LINKER:-z,defs LINKER:--exclude-libs,ALL)
+target_link_options(balloon_draw PRIVATE LINKER:--exclude-libs,ALL)
+if(NOT BC_SANITIZE)
+  target_link_options(balloon_draw PRIVATE LINKER:-z,defs)
+endif()
 set_target_properties(balloon_draw PROPERTIES PREFIX "" OUTPUT_NAME balloon-draw
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
