@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "app/sim/percentile.hpp"
 
@@ -41,12 +42,25 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
     : scene_(scene),
       options_(options),
       world_(std::make_unique<World>(scene_, options.seed)),
-      oracle_world_(std::make_unique<BalloonOnlyWorld>(scene_)) {
-  set_planner(options.planner);
+      oracle_world_(std::make_unique<BalloonOnlyWorld>(scene_)),
+      control_limit_(with_robot_model(scene_.robot, scene_.dt,
+                                      [](const auto& model) { return Eigen::Vector4d(model.control_limit()); })) {
+  if (options.external_planner)
+    planner_name_ = options.planner;
+  else
+    set_planner(options.planner);
   tick_ms_.reserve(static_cast<std::size_t>(ticks()));
 }
 
 Episode::~Episode() = default;
+
+PlannerContext Episode::planner_context() const {
+  return make_planner_context(scene_, *world_, *oracle_world_);
+}
+
+Eigen::Vector4d Episode::clamp(const Eigen::Vector4d& u) const {
+  return u.cwiseMax(-control_limit_).cwiseMin(control_limit_);
+}
 
 void Episode::set_planner(const std::string& name) {
   planner_ = make_drive_planner(scene_.robot, scene_.dt, name, options_.planner_settings, options_.faults.planner);
@@ -71,6 +85,18 @@ TickRecord Episode::base_record() const {
 }
 
 const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
+  if (!planner_) throw std::logic_error("Episode::step: the episode's planner is external (use begin_tick/end_tick)");
+  const DrivePlannerInput& in = begin_tick(planner_->needs_truth());
+  const auto t0 = std::chrono::steady_clock::now();
+  const DrivePlan result = planner_->plan(in);
+  const auto t1 = std::chrono::steady_clock::now();
+  const double ms = options_.measure_time ? std::chrono::duration<double, std::milli>(t1 - t0).count() : 0.0;
+  Eigen::Vector4d u = result.command;
+  if (manual) u = *manual;
+  return finish_tick(planner_->clamp(u), result.belief, ms, manual ? "manual" : "auto");
+}
+
+const DrivePlannerInput& Episode::begin_tick(bool with_truth) {
   // A fresh record and debug, each keeping the last tick's vector storage (emptied): a tick then
   // allocates nothing for them.
   {
@@ -81,46 +107,45 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
     fresh.ee_path.clear();
     record_ = std::move(fresh);
   }
-  record_.mode = manual ? "manual" : "auto";
-
-  DrivePlannerInput in;
-  in.tick = world_->tick();
-  in.observation = world_->observe();
-  in.robot = world_->robot();
-  if (planner_->needs_truth()) in.truth = world_->balloon();
+  input_.tick = world_->tick();
+  input_.observation = world_->observe();
+  input_.robot = world_->robot();
+  input_.truth.reset();
+  if (with_truth) input_.truth = world_->balloon();
   const FaultInjection& f = options_.faults;
-  if (f.nan_observation_ticks.count(in.tick)) in.observation[0] = std::numeric_limits<double>::quiet_NaN();
-  if (f.inf_observation_ticks.count(in.tick)) in.observation[1] = std::numeric_limits<double>::infinity();
+  if (f.nan_observation_ticks.count(input_.tick)) input_.observation[0] = std::numeric_limits<double>::quiet_NaN();
+  if (f.inf_observation_ticks.count(input_.tick)) input_.observation[1] = std::numeric_limits<double>::infinity();
+  return input_;
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const DrivePlan result = planner_->plan(in);
-  const auto t1 = std::chrono::steady_clock::now();
-  const Belief& belief = *result.belief;
-  const double ms = options_.measure_time ? std::chrono::duration<double, std::milli>(t1 - t0).count() : 0.0;
+const TickRecord& Episode::end_tick(const Eigen::Vector4d& u, const Belief* belief, double plan_ms, const char* mode) {
+  return finish_tick(clamp(u), belief, options_.measure_time ? plan_ms : 0.0, mode);
+}
+
+const TickRecord& Episode::finish_tick(const Eigen::Vector4d& u, const Belief* belief, double ms, const char* mode) {
+  static const Belief kNoBelief;
+  const Belief& b = belief ? *belief : kNoBelief;
   tick_ms_.push_back(ms);
-  Eigen::Vector4d u = result.command;
-  if (manual) u = *manual;
-  u = planner_->clamp(u);
-
-  record_.observation = in.observation;
-  record_.has_estimate = belief.has_estimate;
-  record_.estimate = belief.estimate;
-  record_.cov = belief.cov;
-  record_.goal = belief.goal;
-  if (options_.keep_particles) record_.particles = belief.particles;
-  record_.ee_path = belief.ee_path;
+  record_.mode = mode;
+  record_.observation = input_.observation;
+  record_.has_estimate = b.has_estimate;
+  record_.estimate = b.estimate;
+  record_.cov = b.cov;
+  record_.goal = b.goal;
+  if (options_.keep_particles) record_.particles = b.particles;
+  record_.ee_path = b.ee_path;
   record_.control = u;
   record_.tick_ms = ms;
-  if (belief.observation_rejected) ++rejected_;
-  record_.faults.observation_rejected = belief.observation_rejected;
-  record_.faults.covariance_repairs = belief.covariance_repairs;
-  record_.faults.solver_failed = belief.solver_failed;
-  record_.faults.solver_converged = belief.solver_converged;
-  faults_.covariance_repairs += belief.covariance_repairs;
-  if (belief.solver_failed) ++faults_.solver_failures;
-  if (!belief.solver_converged && !belief.solver_failed) ++faults_.solver_not_converged;
-  if (belief.has_estimate) {
-    const double e = nees(record_.balloon, belief.estimate, belief.cov);
+  if (b.observation_rejected) ++rejected_;
+  record_.faults.observation_rejected = b.observation_rejected;
+  record_.faults.covariance_repairs = b.covariance_repairs;
+  record_.faults.solver_failed = b.solver_failed;
+  record_.faults.solver_converged = b.solver_converged;
+  faults_.covariance_repairs += b.covariance_repairs;
+  if (b.solver_failed) ++faults_.solver_failures;
+  if (!b.solver_converged && !b.solver_failed) ++faults_.solver_not_converged;
+  if (b.has_estimate) {
+    const double e = nees(record_.balloon, b.estimate, b.cov);
     if (std::isfinite(e)) {
       nees_sum_ += e;
       ++nees_count_;

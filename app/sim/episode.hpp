@@ -30,7 +30,10 @@ struct FaultInjection {
 };
 
 struct EpisodeOptions {
-  std::string planner = "ekf-pf";  // a name of planner_names()
+  std::string planner = "ekf-pf";  // a name of planner_names(); with external_planner, any name for the records
+  // The caller plans (the Python environment: a policy of its own or a Planner it drives): no
+  // planner is built, and the caller runs each tick with begin_tick() and end_tick().
+  bool external_planner = false;
   std::uint64_t seed = 1;
   PlannerSettings planner_settings;  // every planner of the episode is built from these (`--set`)
   bool keep_particles = true;      // copy the predictor's particles into the records (for drawing)
@@ -65,7 +68,21 @@ class Episode {
   // (clamped to the drive's limits: [ax, ay, ddtheta1, ddtheta2] for a holonomic base, [a, alpha,
   // ddtheta1, ddtheta2] for a differential one) replaces the planner's, which still runs for its
   // overlays.
+  // Throws std::logic_error for an episode with an external planner.
   const TickRecord& step(const std::optional<Eigen::Vector4d>& manual = std::nullopt);
+
+  // The two halves of step(), for a caller that plans itself. begin_tick draws o(t) and returns what
+  // the robot may know at tick t (the truth only for a planner that needs it); call it once per tick,
+  // before done(). end_tick applies u (clamped to the drive's limits) as chosen with `belief` (null:
+  // none, as for a policy with no filter) after `plan_ms` of planning, steps the world and returns
+  // the tick's record, whose mode is `mode` (auto | manual).
+  const DrivePlannerInput& begin_tick(bool with_truth = false);
+  const TickRecord& end_tick(const Eigen::Vector4d& u, const Belief* belief, double plan_ms, const char* mode);
+
+  // What the robot knows of this episode, for a planner the caller drives (valid while the episode lives).
+  PlannerContext planner_context() const;
+  // u clamped to the drive's limits.
+  Eigen::Vector4d clamp(const Eigen::Vector4d& u) const;
 
   // The record of the current state without stepping (at T: the final state, control zero).
   TickRecord final_record() const;
@@ -75,13 +92,16 @@ class Episode {
 
  private:
   TickRecord base_record() const;
+  const TickRecord& finish_tick(const Eigen::Vector4d& u, const Belief* belief, double ms, const char* mode);
 
   Scene scene_;
   EpisodeOptions options_;
   std::unique_ptr<World> world_;
   std::unique_ptr<BalloonOnlyWorld> oracle_world_;
-  std::unique_ptr<DrivePlanner> planner_;
+  std::unique_ptr<DrivePlanner> planner_;  // null with an external planner
   std::string planner_name_;
+  Eigen::Vector4d control_limit_;
+  DrivePlannerInput input_;
   TickRecord record_;
   std::vector<double> tick_ms_;
   double nees_sum_ = 0.0;
