@@ -24,6 +24,7 @@ option(BC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(BC_BUILD_TESTS "Build the tests" ON)
 option(BC_BUILD_APP "Build the balloon command (needs OpenCV, CLI11, nlohmann-json)" ON)
 option(BC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
+option(BC_BUILD_PYTHON "Build the Python package's extension modules (python/; needs python3-dev, pybind11)" OFF)
 option(BC_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; the fuzz preset)" OFF)
 
 # One interface target carries the flags every project target is built with.
@@ -55,6 +56,9 @@ add_subdirectory(engine)
 add_subdirectory(app)
 if(BC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+if(BC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(BC_BUILD_TESTS)
   enable_testing()

@@ -32,7 +32,7 @@ std::string duration_text(double seconds) {
 }
 
 TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std::string& planner,
-                    const PlannerSettings& settings) {
+                    const PlannerSettings& settings, const RunnerOptions& o) {
   EpisodeOptions eo;
   eo.planner = planner;
   eo.seed = seed;
@@ -40,7 +40,8 @@ TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std
   eo.keep_particles = false;  // nobody draws them here; copying 100s of points per tick is waste
   eo.measure_time = true;
   const auto t0 = std::chrono::steady_clock::now();
-  const EpisodeSummary s = run_episode(scene, eo);
+  const auto policy = o.policies.find(planner);
+  const EpisodeSummary s = policy != o.policies.end() ? policy->second(scene, eo) : run_episode(scene, eo);
   const auto t1 = std::chrono::steady_clock::now();
   TrialResult r;
   r.trial = trial;
@@ -126,7 +127,7 @@ EvalResult run_evaluation(const Scene& scene, const RunnerOptions& o, std::ostre
       if (k >= total) break;
       const int trial = trials[k / P];
       try {
-        results[k] = run_one(scene, trial, o.seed + static_cast<std::uint64_t>(trial), o.planners[k % P], settings);
+        results[k] = run_one(scene, trial, o.seed + static_cast<std::uint64_t>(trial), o.planners[k % P], settings, o);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!error) error = std::current_exception();

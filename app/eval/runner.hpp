@@ -11,10 +11,12 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "app/eval/result.hpp"
+#include "app/sim/episode.hpp"
 #include "engine/scene.hpp"
 #include "planning/planners/planner_settings.hpp"
 
@@ -31,6 +33,10 @@ struct RunnerOptions {
   int shard_index = 0;               // I of --shard I/N, 0-based: this run does trials i with i % N == I
   int shard_count = 1;               // N of --shard I/N
   const std::atomic<bool>* stop = nullptr;  // raised by SIGINT: finish the episodes in flight, then stop
+  // Policies of the caller's (the Python package's evaluate): the episode of a planner name found
+  // here is run by its function, given the scene and the episode's options (planner name, seed,
+  // settings), instead of by run_episode. Called from the worker threads, concurrently.
+  std::map<std::string, std::function<EpisodeSummary(const Scene&, const EpisodeOptions&)>> policies;
   // Test hook: called (serialised, from a worker thread) after each episode with the count done so far.
   std::function<void(int done, int total)> on_episode;
 };

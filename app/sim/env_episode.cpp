@@ -62,6 +62,17 @@ TickRecord EnvEpisode::current_record() const {
   TickRecord r = episode_->final_record();
   if (episode_->done()) return r;
   r.observation = input_.observation;
+  if (belief_) {
+    // The planner has acted for t: the frame `balloon run` draws for tick t.
+    r.has_estimate = belief_->has_estimate;
+    r.estimate = belief_->estimate;
+    r.cov = belief_->cov;
+    r.goal = belief_->goal;
+    if (settings_.keep_particles) r.particles = belief_->particles;
+    r.ee_path = belief_->ee_path;
+    r.mode = "auto";
+    return r;
+  }
   r.has_estimate = last_.has_estimate;
   r.estimate = last_.estimate;
   r.cov = last_.cov;
@@ -81,6 +92,18 @@ void EnvEpisode::observation(double* out) const {
   for (int i = 0; i < 4; ++i) out[layout_.observation() + i] = input_.observation[i];
   out[layout_.phi_told()] = w.phi_told();
   out[layout_.time_left()] = (w.ticks() - w.tick()) * scene_.dt;
+}
+
+EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy) {
+  EnvEpisode env(scene, EnvSettings{});
+  env.reset(seed, name);
+  double obs[kMaxRobotStates + 6];
+  const int n = env.layout().size();
+  while (!env.done()) {
+    env.observation(obs);
+    env.step(policy(obs, n));
+  }
+  return env.summary();
 }
 
 void input_from_observation(const double* obs, const ObservationLayout& layout, int ticks, double dt,

@@ -5,6 +5,7 @@
 // so that `reset(seed)` starts exactly the episode of `balloon run --seed` (the same start, phi told,
 // observation noise and gusts) and the records, the log and the summary are the run's.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -76,7 +77,8 @@ class EnvEpisode {
   const TickRecord& last_record() const { return last_; }
   TickRecord final_record() const { return episode_->final_record(); }
   // The current state t as a frame shows it: the final record at T; before T the state t with o(t)
-  // and the belief of the last step (the planner has not yet planned for t).
+  // and the belief of set_belief (a planner that has acted for t: the frame `balloon run` draws for
+  // tick t), else of the last step.
   TickRecord current_record() const;
   // Resets so far: a planner checks it follows the episode it was reset for.
   std::uint64_t episodes() const { return episodes_; }
@@ -99,6 +101,11 @@ class EnvEpisode {
   Eigen::Vector4d planned_ = Eigen::Vector4d::Zero();
   std::uint64_t episodes_ = 0;
 };
+
+// A whole episode of seed `seed` driven by `policy` (the observation, layout().size() entries ->
+// the command), recorded as `name`: the summary `balloon eval` takes from run_episode.
+using Policy = std::function<Eigen::Vector4d(const double* observation, int size)>;
+EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy);
 
 // Builds what a planner takes from an observation vector of `layout` at an episode of T ticks and
 // tick length dt: tick = T - round(time_left / dt), the observation and the robot state.

@@ -1,0 +1,29 @@
+# The Python package's extension modules (docs/python.md), built by `pip install ./python` through
+# python/setup.py, or by hand with -DBC_BUILD_PYTHON=ON:
+#   _core    the environment, planners and scenes over bc_sim; no OpenCV, so the import stays quick
+#   _render  the renderer and the video writer over bc_app (OpenCV), imported on first render
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+# The log writer (app/recorder.cpp) is plain JSON: compiled in here rather than linking bc_app.
+pybind11_add_module(_core MODULE NO_EXTRAS src/core.cpp ${BC_ROOT}/app/recorder.cpp)
+target_include_directories(_core PRIVATE ${BC_ROOT})
+target_link_libraries(_core PRIVATE bc_sim nlohmann_json::nlohmann_json bc_flags)
+target_compile_definitions(_core PRIVATE BC_VERSION="${PROJECT_VERSION}")
+
+if(BC_BUILD_APP)
+  # The renderer and the video writer alone (not the command's CLI, play or replay): what
+  # render() and video= need, and all of the app a fresh `pip install` compiles for them.
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+  pybind11_add_module(_render MODULE NO_EXTRAS src/render.cpp ${BC_ROOT}/app/renderer.cpp
+    ${BC_ROOT}/app/frame_outputs.cpp ${BC_ROOT}/app/video.cpp ${BC_ROOT}/app/window.cpp ${BC_ROOT}/app/keys.cpp)
+  target_include_directories(_render PRIVATE ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(_render PRIVATE bc_sim opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
+    opencv_highgui ${CMAKE_DL_LIBS} bc_flags)
+endif()
+if(TARGET bc_eval)
+  pybind11_add_module(_eval MODULE NO_EXTRAS src/eval.cpp)
+  target_link_libraries(_eval PRIVATE bc_eval bc_flags)
+endif()
