@@ -71,6 +71,7 @@ TickRecord EnvEpisode::current_record() const {
     if (settings_.keep_particles) r.particles = belief_->particles;
     r.ee_path = belief_->ee_path;
     r.mode = "auto";
+    r.tick_ms = plan_ms_;
     return r;
   }
   r.has_estimate = last_.has_estimate;

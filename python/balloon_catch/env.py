@@ -134,7 +134,7 @@ class BalloonCatchEnv(_Base):
         if self._frames is None:
             from . import _render
             self._frames = _render.Frames(self.scene)
-        frame = self._frames.draw(self._core.current_record(), self._core.caught_at)
+        frame = self._frames.draw(self._core.current_record(), self._core.caught_at, self._core.done)
         if self.render_mode == "rgb_array":
             return frame
         from . import _render

@@ -123,15 +123,21 @@ class Env {
   }
 
   py::dict info() const {
+    // Built through the C API with keys interned once (and kept for the process's life): a step's
+    // dict is a good part of its cost in Python.
+    static PyObject* const keys[] = {PyUnicode_InternFromString("balloon"), PyUnicode_InternFromString("epsilon"),
+                                     PyUnicode_InternFromString("success"), PyUnicode_InternFromString("caught"),
+                                     PyUnicode_InternFromString("tick")};
     const World& w = episode_.episode().world();
     const Vec4 z = w.balloon();
     const double eps = w.distance();
     py::dict d;
-    d["balloon"] = vector_array(z.data(), 4);
-    d["epsilon"] = eps;
-    d["success"] = w.done() && eps <= episode_.scene().catch_radius;
-    d["caught"] = w.caught_at().has_value();
-    d["tick"] = w.tick();
+    const py::object values[] = {vector_array(z.data(), 4), py::float_(eps),
+                                 py::bool_(w.done() && eps <= episode_.scene().catch_radius),
+                                 py::bool_(w.caught_at().has_value()), py::int_(w.tick())};
+    for (int i = 0; i < 5; ++i) {
+      if (PyDict_SetItem(d.ptr(), keys[i], values[i].ptr()) != 0) throw py::error_already_set();
+    }
     return d;
   }
 

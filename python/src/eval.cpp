@@ -31,6 +31,10 @@ struct Stopped : std::runtime_error {
 // policies: name -> a callable (trial, seed) -> policy (obs -> action), called under the GIL.
 std::string evaluate(const Scene& scene, const std::vector<std::string>& planners, const py::dict& policies, int trials,
                      std::uint64_t seed, int jobs, const std::vector<std::string>& settings) {
+  // pybind11 loads numpy's C API on first use, behind a function-local static: a worker thread
+  // doing so would import numpy while another waits on that static holding the GIL (a deadlock).
+  // So the main thread loads it first.
+  py::array_t<double> numpy_loaded(1);
   eval::RunnerOptions o;
   o.planners = planners;
   o.trials = trials;

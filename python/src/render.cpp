@@ -4,6 +4,7 @@
 // shares registered types between the modules of one process).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -30,9 +31,12 @@ py::array_t<std::uint8_t> rgb_array(const cv::Mat& bgr) {
 class Frames {
  public:
   explicit Frames(const Scene& scene) : renderer_(scene) {}
-  py::array_t<std::uint8_t> draw(const TickRecord& record, std::optional<int> caught_at) {
+  // `final`: the episode's last frame (the HUD gives its outcome); otherwise the first sub-frame
+  // of the record's tick, as a snapshot of `balloon run --png-every` shows it.
+  py::array_t<std::uint8_t> draw(const TickRecord& record, std::optional<int> caught_at, bool final) {
     FrameInput in;
     in.a = &record;
+    if (!final) in.b = &record;  // alpha 0: exactly `record`
     in.caught_at = caught_at;
     renderer_.draw(in, frame_);
     return rgb_array(frame_);
@@ -96,7 +100,7 @@ PYBIND11_MODULE(_render, m) {
 
   py::class_<Frames>(m, "Frames")
       .def(py::init<const Scene&>(), py::arg("scene"))
-      .def("draw", &Frames::draw, py::arg("record"), py::arg("caught_at") = py::none());
+      .def("draw", &Frames::draw, py::arg("record"), py::arg("caught_at"), py::arg("final"));
   py::class_<Video>(m, "Video")
       .def(py::init<const Scene&, const std::string&>(), py::arg("scene"), py::arg("path"))
       .def("push", &Video::push)

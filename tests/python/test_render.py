@@ -71,6 +71,12 @@ def test_frames_are_the_renderers_frames_of_balloon_run(tmp_path):
     for tick, frame in frames.items():
         expected = read_png(tmp_path / "png" / f"tick-{tick:04d}.png")
         assert frame.shape == expected.shape == (800, 800, 3)
+        if tick < 80:
+            # The HUD's second line (baseline at row 42) prints the tick's wall-clock planning time,
+            # which no two runs share: those rows are left out, every other pixel must match.
+            differ = np.argwhere(np.any(frame != expected, axis=2))
+            assert differ.size == 0 or (differ[:, 0].min() >= 26 and differ[:, 0].max() <= 48), differ[:5]
+            frame, expected = np.delete(frame, np.s_[26:49], 0), np.delete(expected, np.s_[26:49], 0)
         assert np.array_equal(frame, expected), f"tick {tick}: {np.sum(frame != expected)} values differ"
 
 
@@ -82,24 +88,26 @@ def test_render_without_a_mode_is_none_and_before_reset_an_error():
 
 @pytest.mark.skipif(shutil.which("ffprobe") is None, reason="needs ffprobe (ffmpeg)")
 def test_video_and_log_are_written_per_episode_and_replay_reads_the_log(tmp_path):
-    env = balloon_catch.BalloonCatchEnv("paper", video=str(tmp_path / "ep{episode}.mp4"),
+    scene = tmp_path / "short.yaml"  # 2 s: T = 20 ticks
+    scene.write_text((SCENES / "paper.yaml").read_text().replace("duration: 8.0", "duration: 2.0"))
+    env = balloon_catch.BalloonCatchEnv(str(scene), video=str(tmp_path / "ep{episode}.mp4"),
                                         log=str(tmp_path / "ep{episode}-{seed}.jsonl"))
     for seed in (3, 4):
         env.reset(seed=seed)
-        for _ in range(80):
+        for _ in range(20):
             env.step(np.zeros(4))
     env.close()
     for i, seed in enumerate((3, 4)):
         frames = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
                                  "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0",
                                  str(tmp_path / f"ep{i}.mp4")], check=True, capture_output=True, text=True)
-        # 3 sub-frames per tick of 0.1 s for 30 frames/s, and the final frame: 80 * 3 + 1.
-        assert int(frames.stdout) == 241
+        # 3 sub-frames per tick of 0.1 s for 30 frames/s, and the final frame: 20 * 3 + 1.
+        assert int(frames.stdout) == 61
         log = log_lines(tmp_path / f"ep{i}-{seed}.jsonl")
         assert log[0]["seed"] == seed and log[0]["planner"]["name"] == "policy"
-        assert [d["tick"] for d in log if d["type"] == "tick"] == list(range(81))
+        assert [d["tick"] for d in log if d["type"] == "tick"] == list(range(21))
         assert log[-1]["type"] == "summary" and log[-1]["interrupted"] is False
-    out = run_balloon("replay", "--log", tmp_path / "ep0-3.jsonl", "--video", tmp_path / "replay.mp4")
+    out = run_balloon("replay", tmp_path / "ep0-3.jsonl", "--png", tmp_path / "png")
     assert "seed=3" in out.stdout
 
 
