@@ -25,20 +25,26 @@ import balloon_catch
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def rates(steps, wall0, cpu0):
+    """Steps per wall second and per CPU second of this process (all its threads): on a shared
+    machine the CPU rate leaves out the time other processes held the cores."""
+    return {"wall": steps / (time.perf_counter() - wall0), "cpu": steps / (time.process_time() - cpu0)}
+
+
 def step_rate(seconds=3.0):
     """Random actions drawn in blocks (a policy's cost is the caller's), the episode reset at T."""
     env = balloon_catch.BalloonCatchEnv("paper")
     rng = np.random.default_rng(0)
     low, high = env.action_space.low, env.action_space.high
     env.reset(seed=1)
-    steps, t0 = 0, time.perf_counter()
+    steps, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         actions = rng.uniform(low, high, (1000, 4))
         for a in actions:
             if env.step(a)[2]:
                 env.reset()
         steps += len(actions)
-    return steps / (time.perf_counter() - t0)
+    return rates(steps, t0, c0)
 
 
 def vector_rate(num_envs=64, threads=2, seconds=3.0):
@@ -47,12 +53,12 @@ def vector_rate(num_envs=64, threads=2, seconds=3.0):
     high = vec.single_action_space.high
     actions = rng.uniform(-high, high, (100, num_envs, 4))
     vec.reset(seed=1)
-    steps, t0 = 0, time.perf_counter()
+    steps, t0, c0 = 0, time.perf_counter(), time.process_time()
     while time.perf_counter() - t0 < seconds:
         for a in actions:
             vec.step(a)
         steps += len(actions) * num_envs
-    return steps / (time.perf_counter() - t0)
+    return rates(steps, t0, c0)
 
 
 def import_ms(code, runs=7):
@@ -85,10 +91,11 @@ def main():
     ap.add_argument("--json")
     a = ap.parse_args()
     r = {"load_average": os.getloadavg()[0]}
-    r["step_rate"] = step_rate()
-    print(f"one env, random policy:   {r['step_rate']:10.0f} steps/s", flush=True)
-    r["vector_rate"] = vector_rate()
-    print(f"VectorEnv 64 on 2 threads: {r['vector_rate']:9.0f} env steps/s", flush=True)
+    r["step_rate"] = s = step_rate()
+    print(f"one env, random policy:    {s['wall']:9.0f} steps/s ({s['cpu']:.0f} per CPU second)", flush=True)
+    r["vector_rate"] = v = vector_rate()
+    print(f"VectorEnv 64 on 2 threads: {v['wall']:9.0f} env steps/s ({v['cpu']:.0f} per CPU second, "
+          f"x2 cores: {2 * v['cpu']:.0f})", flush=True)
     r["import_ms"] = import_ms("import balloon_catch")
     r["import_with_numpy_ms"] = import_ms("import balloon_catch, numpy")
     r["numpy_import_ms"] = import_ms("import numpy")

@@ -1,22 +1,23 @@
 """The shipped scenes by name, and scene files by path."""
 import os
-from pathlib import Path
 
 from . import _core
 
-_SCENES = Path(__file__).resolve().parent / "scenes"
+# os.path, not pathlib: pathlib (with fnmatch and re) would be most of the import's time.
+_SCENES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scenes")
 
 
 def scene_names():
     """The shipped scenes' names: paper, gusty, ..."""
-    return sorted(p.stem for p in _SCENES.glob("*.yaml"))
+    return sorted(f[:-5] for f in os.listdir(_SCENES) if f.endswith(".yaml"))
 
 
 def scene_path(scene):
     """The file of a shipped scene's name, or `scene` itself when it is a path."""
     scene = os.fspath(scene)
-    if (_SCENES / f"{scene}.yaml").is_file() and os.sep not in scene:
-        return str(_SCENES / f"{scene}.yaml")
+    shipped = os.path.join(_SCENES, f"{scene}.yaml")
+    if os.sep not in scene and os.path.isfile(shipped):
+        return shipped
     if not os.path.exists(scene) and os.sep not in scene and not scene.endswith((".yaml", ".yml")):
         raise ValueError(f"scene: '{scene}' is neither a shipped scene ({', '.join(scene_names())}) nor a file")
     return scene
