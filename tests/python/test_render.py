@@ -120,3 +120,29 @@ def test_an_episode_cut_short_ends_its_log_as_interrupted(tmp_path):
     log = log_lines(tmp_path / "cut.jsonl")
     assert [d["tick"] for d in log if d["type"] == "tick"] == list(range(11))
     assert log[-1]["interrupted"] is True and log[-1]["ticks"] == 10
+
+
+def _human(env_vars, wrapper=()):
+    import os
+    import sys
+    code = ("import numpy as np, balloon_catch\n"
+            "env = balloon_catch.BalloonCatchEnv('paper', render_mode='human')\n"
+            "try:\n"
+            "    env.reset(seed=1)\n"
+            "    env.step(np.zeros(4))\n"
+            "    print('shown')\n"
+            "except RuntimeError as e:\n"
+            "    print('RuntimeError', e)\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "QT_QPA_PLATFORM")}
+    env.update(env_vars)
+    return subprocess.run([*wrapper, sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          timeout=120).stdout
+
+
+def test_human_mode_without_a_display_is_a_runtime_error_not_a_crash():
+    assert _human({}).startswith("RuntimeError render_mode='human': no display")
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="needs xvfb-run")
+def test_human_mode_shows_the_frames_in_a_window():
+    assert _human({}, ("xvfb-run", "-a")).strip() == "shown"
