@@ -32,6 +32,9 @@ class Planner:
 
     def act(self, obs):
         """The command for this observation (the environment's current one), within the limits."""
+        if not self._env._core.started:
+            from .env import ResetNeeded
+            raise ResetNeeded("Planner.act() before the environment's reset()")
         return self._core.act(self._env._core, obs)
 
     __call__ = act

@@ -76,3 +76,10 @@ def test_a_planner_made_mid_episode_follows_that_episode():
     p = balloon_catch.Planner("naive", env)
     a = p.act(obs)
     assert a.shape == (4,) and np.all(np.abs(a) <= env.action_space.high)
+
+
+def test_acting_before_the_environment_is_reset_is_reset_needed():
+    env = balloon_catch.BalloonCatchEnv("paper")
+    p = balloon_catch.Planner("naive", env)
+    with pytest.raises(balloon_catch.ResetNeeded, match="reset"):
+        p.act(np.zeros(env.observation_space.shape))
