@@ -72,6 +72,15 @@ Json robot_json(const RobotParams& r) {
   return j;
 }
 
+// The scene's observation block. The sensor's losses only when set, as in the scene's YAML, so that
+// the log of a scene without them is as before they existed.
+Json observation_json(const Scene& s) {
+  Json j{{"noise", json_number(s.observation_noise)}};
+  if (s.observation_dropout != 0.0) j["dropout"] = json_number(s.observation_dropout);
+  if (s.observation_occlusion) j["occlusion"] = true;
+  return j;
+}
+
 Json scene_json(const Scene& s) {
   Json obstacles = Json::array();
   for (const Rect& r : s.obstacles) obstacles.push_back(Json{{"center", vec(r.center)}, {"size", vec(r.size)}});
@@ -97,7 +106,7 @@ Json scene_json(const Scene& s) {
        {{"radius", json_number(s.balloon.radius)},
         {"start", s.balloon.start ? vec(*s.balloon.start) : Json("random")},
         {"restitution", json_number(s.balloon.restitution)}}},
-      {"observation", {{"noise", json_number(s.observation_noise)}}},
+      {"observation", observation_json(s)},
       {"catch_radius", json_number(s.catch_radius)},
       {"contacts",
        {{"base_obstacle", c.base_obstacle}, {"base_wall", c.base_wall}, {"base_balloon", c.base_balloon},
@@ -270,10 +279,31 @@ RecordingHeader read_header(const In& in, const std::string& file, int line) {
   return h;
 }
 
+// A lost observation is `observation: null` with the reason in `observation_lost`; the two come
+// together (a log written before the sensor could lose the balloon has neither).
+void read_observation(const In& in, TickRecord& r) {
+  const In o = in.at("observation");
+  if (!in.has("observation_lost")) {
+    r.observation = read_vector<4>(o);
+    return;
+  }
+  const In lost = in.at("observation_lost");
+  const std::string word = lost.text();
+  if (word == observation_loss_name(ObservationLoss::kDropout)) {
+    r.observation_lost = ObservationLoss::kDropout;
+  } else if (word == observation_loss_name(ObservationLoss::kOcclusion)) {
+    r.observation_lost = ObservationLoss::kOcclusion;
+  } else {
+    in.fail("observation_lost", "'" + printable(word, 60) + "' (expected dropout or occlusion)");
+  }
+  if (!o.is_null()) in.fail("observation", "not null although observation_lost is given (expected null)");
+  r.observation.setConstant(std::numeric_limits<double>::quiet_NaN());
+}
+
 TickRecord read_tick(const In& in, const RecordingHeader& h) {
   in.keys({"type", "tick", "t", "planner", "mode", "balloon", "observation", "estimate", "cov", "goal", "plan",
            "robot", "control", "ee", "distance", "caught", "contacts", "tick_ms"},
-          {"particles", "faults"});
+          {"particles", "faults", "observation_lost"});
   TickRecord r;
   r.tick = static_cast<int>(in.at("tick").integer(0, kMaxTicks));
   r.t = in.at("t").number_or_nan();
@@ -281,7 +311,7 @@ TickRecord read_tick(const In& in, const RecordingHeader& h) {
   r.mode = in.at("mode").text();
   if (r.mode != "auto" && r.mode != "manual") in.fail("mode", "'" + printable(r.mode, 60) + "' (expected auto or manual)");
   r.balloon = read_vector<4>(in.at("balloon"));
-  r.observation = read_vector<4>(in.at("observation"));
+  read_observation(in, r);
   const In est = in.at("estimate");
   const In cov = in.at("cov");
   if (est.is_null() != cov.is_null()) in.fail(est.is_null() ? "cov" : "estimate", "estimate and cov must both be null or both set");
@@ -401,7 +431,12 @@ std::string tick_line(const TickRecord& r, bool particles) {
   j["planner"] = r.planner;
   j["mode"] = r.mode;
   j["balloon"] = vec(r.balloon);
-  j["observation"] = vec(r.observation);
+  if (r.observation_lost == ObservationLoss::kNone) {
+    j["observation"] = vec(r.observation);
+  } else {
+    j["observation"] = nullptr;
+    j["observation_lost"] = observation_loss_name(r.observation_lost);
+  }
   if (r.has_estimate) {
     j["estimate"] = vec(r.estimate);
     Json cov = Json::array();

@@ -186,7 +186,14 @@ void Renderer::draw(const FrameInput& in, cv::Mat& out) const {
     // The paper's uncertainty scale: the observation noise's 1 sigma around the truth, then the sample.
     const double sigma = scene_.observation_noise * (a.robot.head<2>() - a.balloon.head<2>()).norm();
     ring(out, cam, balloon, cam.to_pixels(sigma), colors::kNoiseScale, 1);
-    ring(out, cam, a.observation.head<2>(), cam.to_pixels(0.6 * scene_.balloon.radius), colors::kObservation, 2);
+    const double mark = 0.6 * scene_.balloon.radius;  // m, the observation's ring radius
+    if (a.observation_lost == ObservationLoss::kNone) {
+      ring(out, cam, a.observation.head<2>(), cam.to_pixels(mark), colors::kObservation, 2);
+    } else {
+      // No observation this tick: the observation's mark crossed out, on the balloon it did not see.
+      segment(out, cam, balloon - Vec2(mark, mark), balloon + Vec2(mark, mark), colors::kObservation, 2);
+      segment(out, cam, balloon - Vec2(mark, -mark), balloon + Vec2(mark, -mark), colors::kObservation, 2);
+    }
   }
   if (ov.estimate && a.has_estimate) {
     const Vec2 e = a.estimate.head<2>();
@@ -250,6 +257,9 @@ void Renderer::draw_hud(const FrameInput& in, const TickRecord& r, double t, cv:
        x, 20);
   std::string line2 = format("d %.3f m   phi told %+.3f  true %+.3f   tick compute %.2f ms", r.distance, r.phi_told,
                              r.phi_true, r.tick_ms);
+  if (r.observation_lost != ObservationLoss::kNone) {
+    line2 += std::string("   no observation (") + observation_loss_name(r.observation_lost) + ")";
+  }
   // A strip of kHudNoteHeight px or more gives the note a line of its own (below the legend).
   const bool note_line = settings_.hud_height >= kHudNoteHeight;
   if (!in.hud_note.empty() && !note_line) line2 += "   " + in.hud_note;

@@ -58,6 +58,10 @@ struct Scene {
   BalloonSpec balloon;
   double observation_noise = 0.2;  // sigma = noise * |p_base - p_balloon|
   Measurement measures = Measurement::kState;  // what the sensor observes of the balloon
+  // A sensor that can lose the balloon (World::observe); tick 0 always observes, so that a filter
+  // can start. Both off by default: the paper's sensor sees the balloon every tick.
+  double observation_dropout = 0.0;    // probability, per tick, that the observation is missing
+  bool observation_occlusion = false;  // no observation while an obstacle blocks the base's sight
   double catch_radius = 0.3;       // m
   ContactMatrix contacts;
 

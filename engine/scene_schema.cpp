@@ -330,11 +330,15 @@ class SceneReader {
   void read_observation() {
     if (const Entry* section = top_.find("observation")) {
       const Entries o = r_.entries(section->value, section->pos, "observation",
-                                   {"noise", "measures"}, "a mapping {noise, measures}");
+                                   {"noise", "measures", "dropout", "occlusion"},
+                                   "a mapping {noise, measures, dropout, occlusion}");
       if (const Entry* e = o.find("noise"))
         s_.observation_noise = r_.number(*e, Range::kNonNegative, "std. dev. per m of distance");
       if (const Entry* e = o.find("measures"))
         s_.measures = enum_value(r_, *e, "measurement", kMeasurementNames);
+      if (const Entry* e = o.find("dropout"))
+        s_.observation_dropout = r_.number(*e, Range::kUnit, "probability per tick");
+      if (const Entry* e = o.find("occlusion")) s_.observation_occlusion = r_.boolean(*e);
     }
   }
 

@@ -96,6 +96,8 @@ std::string scene_to_yaml(const Scene& s) {
   // Only when not the default, likewise.
   if (s.measures != Measurement::kState)
     o << ", measures: " << name_of(kMeasurementNames, s.measures);
+  if (s.observation_dropout != 0.0) o << ", dropout: " << fmt(s.observation_dropout);
+  if (s.observation_occlusion) o << ", occlusion: true";
   o << "}\n";
   o << "catch_radius: " << fmt(s.catch_radius) << "\n";
   const ContactMatrix& c = s.contacts;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/line_of_sight.hpp"
 #include "planning/model/differential_arm.hpp"
 #include "planning/model/holonomic_arm.hpp"
 #include "planning/model/rng.hpp"
@@ -296,6 +297,13 @@ void hash_body(Fnv1a& h, const b2Body* b) {
   h.add(b->GetAngularVelocity());
 }
 
+// Distance from p to the closest point of r (0 inside it).
+double rect_distance(const Vec2& p, const Rect& r) {
+  const double dx = std::max(std::abs(p.x() - r.center.x()) - 0.5 * r.size.x(), 0.0);
+  const double dy = std::max(std::abs(p.y() - r.center.y()) - 0.5 * r.size.y(), 0.0);
+  return std::hypot(dx, dy);
+}
+
 }  // namespace
 
 Vec4 draw_balloon_start(const Scene& scene, std::uint64_t seed) {
@@ -317,7 +325,9 @@ Vec4 draw_balloon_start(const Scene& scene, std::uint64_t seed) {
     const double px = rng.uniform(kMargin, size.x() - kMargin);
     const Vec2 p(px, py);
     bool ok = (p - scene.robot.base).norm() >= kBaseClear;
-    for (const Rect& r : scene.obstacles) ok = ok && (p - r.center).norm() >= kObstacleClear;
+    for (const Rect& r : scene.obstacles) {
+      ok = ok && (p - r.center).norm() >= kObstacleClear && rect_distance(p, r) >= scene.balloon.radius;
+    }
     if (!ok) continue;
     const double vx = rng.normal(0.0, kSpeedSigma);
     const double vy = rng.normal(0.0, kSpeedSigma);
@@ -335,6 +345,7 @@ struct World::Impl {
       : scene(s),
         seed(sd),
         observation_rng(sd, Stream::kObservation),
+        dropout_rng(sd, Stream::kDropout),
         turbulence_rng(sd, Stream::kTurbulence),
         stage(s, &recorder),
         holonomic_arm(s.robot, s.dt),
@@ -546,6 +557,7 @@ struct World::Impl {
   Scene scene;
   std::uint64_t seed;
   Rng observation_rng;
+  Rng dropout_rng;
   Rng turbulence_rng;
   double phi_told = 0.0;
   ContactRecorder recorder;  // declared before the stage: it must outlive the b2World
@@ -582,14 +594,28 @@ double World::observation_sigma() const {
   return impl_->scene.observation_noise * (impl_->x.head<2>() - p_balloon).norm();
 }
 
-Vec4 World::observe() {
+Observation World::observe() {
+  const Scene& s = impl_->scene;
   const double sigma = observation_sigma();
-  Vec4 o = balloon();
+  const Vec4 z = balloon();
+  Observation out;
+  Vec4& o = out.o;
+  o = z;
   for (int i = 0; i < 4; ++i) o[i] += sigma * impl_->observation_rng.normal();
+  constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
   // A position-only sensor: the velocities' draws are still taken, so that the positions' noise is
   // the same as with the full state's sensor for the same seed.
-  if (impl_->scene.measures == Measurement::kPosition) o[2] = o[3] = std::numeric_limits<double>::quiet_NaN();
-  return o;
+  if (s.measures == Measurement::kPosition) o[2] = o[3] = kNan;
+  const bool dropped = impl_->dropout_rng.uniform() < s.observation_dropout;
+  if (impl_->tick > 0) {
+    if (s.observation_occlusion && sight_blocked(impl_->x.head<2>(), z.head<2>(), s.obstacles)) {
+      out.lost = ObservationLoss::kOcclusion;
+    } else if (dropped) {
+      out.lost = ObservationLoss::kDropout;
+    }
+  }
+  if (!out.observed()) o.setConstant(kNan);
+  return out;
 }
 
 void World::step(const Eigen::Vector4d& u) { impl_->step(u); }

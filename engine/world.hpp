@@ -12,6 +12,7 @@
 
 #include "engine/scene.hpp"
 #include "planning/model/robot_state.hpp"
+#include "planning/model/sensor.hpp"
 #include "planning/model/types.hpp"
 
 namespace bc {
@@ -40,10 +41,17 @@ struct ContactCounts {
   ContactCounts& operator+=(const ContactCounts& o);
 };
 
+// What the sensor gives at one tick.
+struct Observation {
+  Vec4 o = Vec4::Zero();                          // o(t); NaN throughout when lost
+  ObservationLoss lost = ObservationLoss::kNone;  // why there is none, if there is none
+  bool observed() const { return lost == ObservationLoss::kNone; }
+};
+
 class World {
  public:
   // Builds the scene's world. The balloon's start (if `random`), the observation noise, the
-  // turbulence and phi_told each come from their own stream of `seed`.
+  // observation's dropout, the turbulence and phi_told each come from their own stream of `seed`.
   World(const Scene& scene, std::uint64_t seed);
   ~World();
   World(const World&) = delete;
@@ -62,9 +70,15 @@ class World {
   double phi_told() const;      // drawn once at construction
 
   // o = z + N(0, sigma^2 I4), sigma = noise * |p_base - p_balloon|, from the observation stream;
-  // with a position-only sensor (Scene::measures) the velocities are NaN. Call once per tick,
-  // before step().
-  Vec4 observe();
+  // with a position-only sensor (Scene::measures) the velocities are NaN. From tick 1 on the
+  // observation may be lost: to occlusion (Scene::observation_occlusion: an obstacle crosses the
+  // segment between the base's and the balloon's centres, line_of_sight.hpp), or else to dropout
+  // (one uniform draw of the dropout stream per call, below Scene::observation_dropout). A lost
+  // observation's o is NaN throughout. Tick 0 is always observed, so that a filter can start.
+  // Every call takes the same draws whether or not the observation is lost (four normals, one
+  // uniform), so that losing some ticks changes no other tick's noise. Call once per tick, before
+  // step().
+  Observation observe();
   // Observation noise standard deviation at the current state.
   double observation_sigma() const;
 
@@ -114,7 +128,9 @@ class BalloonOnlyWorld {
 };
 
 // The balloon's random start (`start: random`): position uniform in [0.5, size - 0.5] per axis,
-// rejecting points within 0.6 m of an obstacle centre or 1.0 m of the robot base; each velocity
+// rejecting points within 0.6 m of an obstacle centre or 1.0 m of the robot base, and points where
+// the balloon would overlap an obstacle (which 0.6 m from the centre of an obstacle larger than the
+// paper's 0.4 m squares does not rule out); each velocity
 // component N(0, 0.2^2). Uses the start stream of `seed`.
 Vec4 draw_balloon_start(const Scene& scene, std::uint64_t seed);
 

@@ -20,6 +20,7 @@ class ModelPlanner final : public DrivePlanner {
     // Reused: the input keeps no heap storage, and a tick then copies a few numbers.
     in_.tick = input.tick;
     in_.observation = input.observation;
+    in_.observed = input.observed;
     in_.robot = input.robot;
     in_.truth = input.truth;
     const PlanResult<Robot>& r = planner_->plan(in_);

@@ -19,6 +19,7 @@ namespace bc {
 struct DrivePlannerInput {
   int tick = 0;
   Vec4 observation = Vec4::Zero();
+  bool observed = true;         // PlannerInput::observed
   RobotState robot;             // of the drive's size
   std::optional<Vec4> truth;    // the oracle's only
 };

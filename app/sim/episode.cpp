@@ -85,7 +85,9 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
 
   DrivePlannerInput in;
   in.tick = world_->tick();
-  in.observation = world_->observe();
+  const Observation seen = world_->observe();
+  in.observation = seen.o;
+  in.observed = seen.observed();
   in.robot = world_->robot();
   if (planner_->needs_truth()) in.truth = world_->balloon();
   const FaultInjection& f = options_.faults;
@@ -103,6 +105,7 @@ const TickRecord& Episode::step(const std::optional<Eigen::Vector4d>& manual) {
   u = planner_->clamp(u);
 
   record_.observation = in.observation;
+  record_.observation_lost = seen.lost;
   record_.has_estimate = belief.has_estimate;
   record_.estimate = belief.estimate;
   record_.cov = belief.cov;
@@ -135,6 +138,7 @@ TickRecord Episode::final_record() const {
   TickRecord r = base_record();
   // The last belief stays on screen at T; there is no observation or command for the final state.
   r.observation = record_.observation;
+  r.observation_lost = record_.observation_lost;
   r.has_estimate = record_.has_estimate;
   r.estimate = record_.estimate;
   r.cov = record_.cov;

@@ -34,7 +34,8 @@ struct TickRecord {
   std::string planner;             // the planner that chose `control`
   std::string mode = "auto";       // auto | manual (play)
   Vec4 balloon = Vec4::Zero();     // truth z(t)
-  Vec4 observation = Vec4::Zero(); // o(t)
+  Vec4 observation = Vec4::Zero(); // o(t); NaN when lost
+  ObservationLoss observation_lost = ObservationLoss::kNone;  // why there was no o(t), if none
   bool has_estimate = false;       // false for planners without a filter (naive, oracle)
   Vec4 estimate = Vec4::Zero();    // z_hat(t)
   Mat4 cov = Mat4::Zero();         // Sigma(t)

@@ -342,6 +342,11 @@ UpdateResult BalloonEkf::step(const Vec4& o, const Vec2& p_base, const RobotBodi
   return update(o, p_base);
 }
 
+void BalloonEkf::step_unobserved(const RobotBodies& bodies) {
+  predict();
+  apply_robot_contacts(bodies);
+}
+
 int BalloonEkf::apply_robot_contacts(const RobotBodies& bodies) {
   if (!initialized_) return 0;
   const BalloonMap& map = p4_.model.map();

@@ -309,6 +309,9 @@ class BalloonEkf {
   UpdateResult step(const Vec4& o, const Vec2& p_base);
   // The same, with the robot's bodies at this tick applied to the prediction before the update.
   UpdateResult step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies);
+  // A tick without an observation (the sensor lost the balloon): the same prediction to this tick,
+  // with the robot's bodies, and no update; nothing before the filter is initialised.
+  void step_unobserved(const RobotBodies& bodies);
   // The robot-contact remedy on the current (predicted) estimate; returns how many bodies the mean
   // touched.
   int apply_robot_contacts(const RobotBodies& bodies);

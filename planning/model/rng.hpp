@@ -13,6 +13,7 @@ enum class Stream : std::uint64_t {
   kTurbulence = 3,   // the true balloon's velocity kicks
   kPhiTold = 4,      // the noise on the phi the robot is told
   kParticles = 5,    // the goal predictor's particles
+  kDropout = 6,      // which ticks' observations are missing (observation.dropout)
 };
 
 class Rng {

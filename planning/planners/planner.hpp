@@ -31,6 +31,12 @@ struct PlannerInput {
   // o(t) = z + noise, or what the sensor measured of it (Measurement::kPosition: [x, y, NaN, NaN]);
   // a part the sensor measures that holds NaN or Inf is rejected.
   Vec4 observation = Vec4::Zero();
+  // false: the sensor gave nothing this tick (ObservationLoss: dropout, occlusion), and
+  // `observation` is to be ignored (the loop fills it with NaN). That is no fault: a filter predicts
+  // without updating, naive holds its last observation. A flag beside the measurement rather than
+  // an optional one, so that a planner written before sensors could lose the balloon still
+  // compiles and, seeing NaN, refuses the tick as a faulty observation instead of using a number.
+  bool observed = true;
   typename Robot::State robot = Robot::State::Zero();  // x(t), fully observed
   std::optional<Vec4> truth;        // z(t): given to the oracle only
 };

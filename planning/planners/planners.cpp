@@ -1,9 +1,12 @@
 // The four planners of the evaluation and their registry. Each is an estimator (or none), a goal
 // rule and the shared GoalReacher:
-//   naive   goal = the raw observation's position now (the paper's baseline)
+//   naive   goal = the raw observation's position now (the paper's baseline); the last one while
+//           the sensor gives none
 //   ekf     goal = the EKF's estimate now (an ablation: filtering without forward prediction)
 //   ekf-pf  goal = the particle predictor's mean at T from the EKF's belief (the paper's method)
 //   oracle  goal = the true balloon at T from the engine's own rollout (the upper bound)
+// A tick without an observation (PlannerInput::observed false): the EKF predicts and does not
+// update, and ekf-pf's predictor predicts from that belief; the oracle does not look.
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -89,7 +92,9 @@ class NaivePlanner final : public ArmPlanner<Robot> {
   void reset_estimator() override { has_goal_ = false; }
   Control step(const PlannerInput<Robot>& in, Belief& belief) override {
     const Vec4& o = in.observation;
-    if (o.head<2>().allFinite()) {
+    if (!in.observed) {
+      // Nothing seen: the goal stays the last observation's.
+    } else if (o.head<2>().allFinite()) {
       goal_ = o.head<2>();
       has_goal_ = true;
     } else {
@@ -149,7 +154,13 @@ class FilteringPlanner : public ArmPlanner<Robot> {
     const RobotBodies bodies = robot_bodies(robot, in.robot, has_previous_ ? previous_ : in.robot);
     previous_ = in.robot;
     has_previous_ = true;
-    const UpdateResult r = ekf_.step(in.observation, robot.base(in.robot), bodies);
+    // No observation: the filter predicts without updating (a result of no update, not a rejection).
+    UpdateResult r;
+    if (in.observed) {
+      r = ekf_.step(in.observation, robot.base(in.robot), bodies);
+    } else {
+      ekf_.step_unobserved(bodies);
+    }
     belief.covariance_repairs = ekf_.stats().kalman.repairs - repairs_before;
     belief.nis = r.nis;
     belief.observation_rejected = !r.accepted();

@@ -121,6 +121,8 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.balloon.restitution, b.balloon.restitution);
   EXPECT_EQ(a.observation_noise, b.observation_noise);
   EXPECT_EQ(a.measures, b.measures);
+  EXPECT_EQ(a.observation_dropout, b.observation_dropout);
+  EXPECT_EQ(a.observation_occlusion, b.observation_occlusion);
   EXPECT_EQ(a.catch_radius, b.catch_radius);
   EXPECT_EQ(a.contacts.base_obstacle, b.contacts.base_obstacle);
   EXPECT_EQ(a.contacts.base_wall, b.contacts.base_wall);
@@ -174,6 +176,9 @@ TEST(SceneLoader, PaperFileHoldsTheValuesOfTheIssueBlock) {
   EXPECT_FALSE(s.balloon.start.has_value());  // `random`
   EXPECT_EQ(s.balloon.restitution, 0.5);
   EXPECT_EQ(s.observation_noise, 0.2);
+  // The paper's sensor sees the balloon every tick.
+  EXPECT_EQ(s.observation_dropout, 0.0);
+  EXPECT_FALSE(s.observation_occlusion);
   EXPECT_EQ(s.catch_radius, 0.3);
   // No `contacts` key: every pair collides.
   EXPECT_TRUE(s.contacts.base_obstacle && s.contacts.base_wall && s.contacts.base_balloon &&
@@ -307,6 +312,25 @@ TEST(SceneLoader, DriveHeadingTurningLimitAndMeasurementAreRead) {
       Measurement::kState);
 }
 
+TEST(SceneLoader, DropoutAndOcclusionAreRead) {
+  const Scene s =
+      parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, dropout: 0.3, occlusion: true}"), "t");
+  EXPECT_EQ(s.observation_dropout, 0.3);
+  EXPECT_TRUE(s.observation_occlusion);
+  EXPECT_EQ(s.observation_noise, 0.2);
+  // The ends of the range; occlusion spelt out as off.
+  EXPECT_EQ(parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, dropout: 1}"), "t").observation_dropout, 1.0);
+  EXPECT_EQ(parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, dropout: 0}"), "t").observation_dropout, 0.0);
+  EXPECT_FALSE(parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, occlusion: false}"), "t")
+                   .observation_occlusion);
+  // The shipped scene of the sensor that loses the balloon: the paper's with 0.8 m obstacles.
+  const Scene o = load_scene(kScenes + "occluded.yaml");
+  EXPECT_EQ(o.observation_dropout, 0.3);
+  EXPECT_TRUE(o.observation_occlusion);
+  ASSERT_EQ(o.obstacles.size(), 4u);
+  for (const Rect& r : o.obstacles) EXPECT_EQ(r.size, Vec2(0.8, 0.8));
+}
+
 // ---------------------------------------------------------------------------------------------
 // The writer
 
@@ -337,9 +361,13 @@ TEST(SceneLoader, WrittenSceneReadsBackEqual) {
   turning.robot.heading = 1.0 / 3.0;
   turning.robot.max_turn_accel = 2.5;
   turning.measures = Measurement::kPosition;
+  Scene losing = paper_scene();
+  losing.observation_dropout = 0.1 + 0.2;  // 0.30000000000000004
+  losing.observation_occlusion = true;
 
   for (const Scene& s : {paper_scene(), load_scene(kScenes + "gusty.yaml"), odd, empty, turning,
-                         load_scene(kScenes + "gusty-differential.yaml")}) {
+                         load_scene(kScenes + "gusty-differential.yaml"), losing,
+                         load_scene(kScenes + "occluded.yaml")}) {
     const std::string yaml = scene_to_yaml(s);
     const Scene back = parse_scene(yaml, "written.yaml");
     expect_same_scene(back, s);
@@ -380,6 +408,25 @@ TEST(SceneLoader, DefaultDriveAndMeasurementAreNotWritten) {
       << t;
   EXPECT_NE(t.find("  max_base_accel: 2\n  max_turn_accel: 6\n"), std::string::npos) << t;
   EXPECT_NE(t.find("\nobservation: {noise: 0.2, measures: position}\n"), std::string::npos) << t;
+}
+
+// The sensor's losses are written only when set: every scene without them is written as before.
+TEST(SceneLoader, DropoutAndOcclusionAreWrittenOnlyWhenSet) {
+  const std::string paper = scene_to_yaml(paper_scene());
+  for (const char* key : {"dropout", "occlusion"}) EXPECT_EQ(paper.find(key), std::string::npos) << key;
+  // Given as off in the file: still not written.
+  const Scene off =
+      parse_scene(paper_with("{noise: 0.2}", "{noise: 0.2, dropout: 0.0, occlusion: false}"), "t");
+  EXPECT_EQ(scene_to_yaml(off), scene_to_yaml(parse_scene(paper_text(), "t")));
+  Scene both = paper_scene();
+  both.observation_dropout = 0.25;
+  both.observation_occlusion = true;
+  EXPECT_NE(scene_to_yaml(both).find("\nobservation: {noise: 0.2, dropout: 0.25, occlusion: true}\n"),
+            std::string::npos)
+      << scene_to_yaml(both);
+  Scene occluded = paper_scene();
+  occluded.observation_occlusion = true;
+  EXPECT_NE(scene_to_yaml(occluded).find("\nobservation: {noise: 0.2, occlusion: true}\n"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -589,6 +636,36 @@ TEST(SceneLoaderBadInput, UnknownDriveOrMeasurementListsTheAcceptedValues) {
                "robot.max_turn_acel", "(did you mean 'max_turn_accel'?)");
   expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, measure: state}"), 30, 27,
                "observation.measure", "(did you mean 'measures'?)");
+}
+
+TEST(SceneLoaderBadInput, DropoutAndOcclusionOutOfRangeOrOfTheWrongType) {
+  // Line 30 `observation: {noise: 0.2, dropout: ...}`: the value at byte 36; `occlusion: ` one
+  // longer than `measures: `, its value at byte 38.
+  const auto dropout = [](const std::string& v) {
+    return paper_with("{noise: 0.2}", "{noise: 0.2, dropout: " + v + "}");
+  };
+  const auto occlusion = [](const std::string& v) {
+    return paper_with("{noise: 0.2}", "{noise: 0.2, occlusion: " + v + "}");
+  };
+  EXPECT_EQ(std::string(error_of(dropout("1.5")).what()),
+            "t.yaml:30:36: observation.dropout: out of range: 1.5 (expected a number in [0, 1], "
+            "probability per tick)");
+  expect_error(dropout("-0.1"), 30, 36, "observation.dropout", "out of range: -0.1");
+  expect_error(dropout(".nan"), 30, 36, "observation.dropout", "non-finite value .nan");
+  expect_error(dropout("\"0.3\""), 30, 36, "observation.dropout", "quoted string");
+  expect_error(dropout("often"), 30, 36, "observation.dropout", "wrong type: got 'often'");
+  expect_error(dropout("[0.3]"), 30, 36, "observation.dropout", "wrong type: got a list of 1 item");
+  EXPECT_EQ(std::string(error_of(occlusion("1")).what()),
+            "t.yaml:30:38: observation.occlusion: wrong type: got '1' (expected true or false)");
+  expect_error(occlusion("yes"), 30, 38, "observation.occlusion", "(expected true or false)");
+  expect_error(occlusion("[true]"), 30, 38, "observation.occlusion", "wrong type: got a list");
+  // Misspelt, at the key (byte 27); and given twice.
+  expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, dropuot: 0.3}"), 30, 27,
+               "observation.dropuot", "unknown key (did you mean 'dropout'?)");
+  expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, occlusoin: true}"), 30, 27,
+               "observation.occlusoin", "(did you mean 'occlusion'?)");
+  expect_error(paper_with("{noise: 0.2}", "{noise: 0.2, dropout: 0.1, dropout: 0.2}"), 30, 41,
+               "observation.dropout", "duplicate key");
 }
 
 // A holonomic base has no heading and does not turn: its heading or turning limit would be

@@ -414,7 +414,7 @@ TEST(WorldObservation, NoiseStdIsNoiseTimesBaseBalloonDistance) {
   constexpr int kDraws = 20000;
   Vec4 sum = Vec4::Zero(), sum2 = Vec4::Zero();
   for (int i = 0; i < kDraws; ++i) {
-    const Vec4 d = world.observe() - z;
+    const Vec4 d = world.observe().o - z;
     sum += d;
     sum2 += d.cwiseProduct(d);
   }
@@ -496,7 +496,7 @@ Eigen::Vector4d command_at(int t) {
 std::uint64_t run_episode(const Scene& scene, std::uint64_t seed, Vec4* last_observation) {
   World world(scene, seed);
   while (!world.done()) {
-    *last_observation = world.observe();
+    *last_observation = world.observe().o;
     world.step(command_at(world.tick()));
   }
   return world.state_hash();

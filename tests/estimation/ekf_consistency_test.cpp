@@ -215,7 +215,7 @@ NeesSummary world_nees(const Scene& scene, EkfSettings settings, int runs) {
     ekf.reset(world.phi_told());
     double m = 0.0;
     for (int t = 0; t < world.ticks(); ++t) {
-      const Vec4 o = world.observe();
+      const Vec4 o = world.observe().o;
       const bool was_initialized = ekf.initialized();
       const int reinits_before = ekf.stats().reinits;
       const UpdateResult r = ekf.step(o, world.robot().head<2>());

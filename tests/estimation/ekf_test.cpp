@@ -3,7 +3,7 @@
 // rejects non-finite observations and far outliers and counts them; the repair restores a positive
 // definite P. The position-only measurement: NaN velocities folded in, a NaN position rejected, the
 // velocity's prior, the 2-dof gate, and the velocity learned from positions alone as a straight
-// line's fit predicts.
+// line's fit predicts. A tick without an observation predicts as the closed form and updates nothing.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -511,6 +511,73 @@ TEST(BalloonEkf, WithThePositionAloneTheVelocityConvergesAsAStraightLineFitPredi
   EXPECT_NEAR(rms, sd_v, 0.1 * sd_v);
   std::printf("[ velocity ] after %d ticks: RMS error %.4f m/s, closed form %.4f m/s (prior %.2f)\n",
               kTicks, rms, sd_v, v_prior);
+}
+
+// A tick without an observation: the filter predicts and does not update. In still air, far from
+// walls and the robot, the prediction is the constant-velocity model's closed form: with
+// F = [I dt I; 0 I] (p' = p + dt v' and v' = v), z' = F z and P' = F P F^T + Q,
+// Q = diag(q_pos, q_pos, q_vel + k, q_vel + k) plus the kick's k [dt^2, dt; dt, 1] per axis
+// (k = turbulence^2 dt), and phi's random walk q_phi when it is learned.
+TEST(BalloonEkf, WithoutAnObservationItPredictsAsTheClosedFormAndDoesNotUpdate) {
+  Scene scene = paper_scene();
+  scene.obstacles.clear();
+  scene.world_size = Vec2(40.0, 40.0);
+  const double dt = 0.1;
+  const BalloonModel g(test::still_air(), make_balloon_map(scene), dt);
+  RobotBodies far;
+  for (MovingCapsule& c : far.parts) c = {Vec2(30.0, 5.0), Vec2(30.0, 5.0), Vec2::Zero(), Vec2::Zero(), 0.25};
+  for (const bool augment : {false, true}) {
+    SCOPED_TRACE(augment ? "phi learned" : "phi fixed");
+    EkfSettings settings;
+    settings.turbulence = 0.5;
+    settings.augment_phi = augment;
+    BalloonEkf ekf(g, settings);
+    ekf.reset(-1.0);
+    // Not initialised yet: nothing to predict.
+    ekf.step_unobserved(far);
+    EXPECT_FALSE(ekf.initialized());
+    EXPECT_EQ(ekf.stats().kalman.predictions, 0);
+
+    const Vec2 base(20.0, 5.0);
+    const Vec4 o0(20.0, 20.0, 0.4, -0.3);
+    ekf.step(o0, base, far);
+    ASSERT_TRUE(ekf.initialized());
+    const double s0 = 0.2 * (base - o0.head<2>()).norm();  // 3 m
+    Vec4 z = o0;
+    Mat4 P = s0 * s0 * Mat4::Identity();
+    double phi_var = 0.2 * 0.2;  // (phi_noise |phi_told|)^2
+
+    Mat4 F = Mat4::Identity();
+    F(0, 2) = F(1, 3) = dt;
+    const double k = settings.turbulence * settings.turbulence * dt;
+    Mat4 Q = Mat4::Zero();
+    for (int axis = 0; axis < 2; ++axis) {
+      Q(axis, axis) = settings.q_pos + k * dt * dt;
+      Q(2 + axis, 2 + axis) = settings.q_vel + k;
+      Q(axis, 2 + axis) = Q(2 + axis, axis) = k * dt;
+    }
+    for (int t = 1; t <= 20; ++t) {
+      ekf.step_unobserved(far);
+      z = F * z;
+      P = F * P * F.transpose() + Q;
+      phi_var += settings.q_phi;
+      ASSERT_LE((ekf.z() - z).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + z.cwiseAbs().maxCoeff())) << "tick " << t;
+      ASSERT_LE((ekf.Sigma() - P).cwiseAbs().maxCoeff(), 1e-12 * P.cwiseAbs().maxCoeff()) << "tick " << t;
+    }
+    if (augment) {
+      EXPECT_NEAR(ekf.phi_var(), phi_var, 1e-15);
+      EXPECT_EQ(ekf.phi(), -1.0);
+    }
+    const EkfStats st = ekf.stats();
+    EXPECT_EQ(st.kalman.predictions, 20);
+    EXPECT_EQ(st.kalman.updates, 0);
+    EXPECT_EQ(st.kalman.rejected(), 0);
+    EXPECT_EQ(st.contact_ticks, 0);
+    EXPECT_EQ(st.robot_contact_ticks, 0);
+    // The next observation is folded in as usual, against the P grown over 20 ticks.
+    EXPECT_TRUE(ekf.step(Vec4(z[0] + 0.5, z[1] - 0.5, 0.4, -0.3), base, far).accepted());
+    EXPECT_EQ(ekf.stats().kalman.updates, 1);
+  }
 }
 
 }  // namespace
