@@ -538,11 +538,13 @@ TEST(BalloonEkf, WithoutAnObservationItPredictsAsTheClosedFormAndDoesNotUpdate) 
     EXPECT_FALSE(ekf.initialized());
     EXPECT_EQ(ekf.stats().kalman.predictions, 0);
 
-    const Vec2 base(20.0, 5.0);
+    // The base 1.5 m from the balloon: sigma 0.3 m, so that even the grown spread stays far from
+    // the walls 20 m away (the prediction adds noise for surfaces within 3 of its sigmas).
+    const Vec2 base(20.0, 18.5);
     const Vec4 o0(20.0, 20.0, 0.4, -0.3);
     ekf.step(o0, base, far);
     ASSERT_TRUE(ekf.initialized());
-    const double s0 = 0.2 * (base - o0.head<2>()).norm();  // 3 m
+    const double s0 = 0.2 * (base - o0.head<2>()).norm();  // 0.3 m
     Vec4 z = o0;
     Mat4 P = s0 * s0 * Mat4::Identity();
     double phi_var = 0.2 * 0.2;  // (phi_noise |phi_told|)^2

@@ -95,7 +95,9 @@ TEST(Unobserved, TheFiltersPredictWithoutUpdatingAndCountNoFault) {
       EXPECT_EQ(a.belief.cov, b.belief.cov) << "tick " << t;
       EXPECT_EQ(b.belief.observation_rejected, !observed) << "tick " << t;
       EXPECT_FALSE(a.belief.observation_rejected) << "tick " << t;
-      if (!observed) EXPECT_EQ(a.belief.nis, 0.0);
+      if (!observed) {
+        EXPECT_EQ(a.belief.nis, 0.0);
+      }
       EXPECT_TRUE(a.command.allFinite());
       if (std::string(name) == "ekf-pf") {
         // The predictor still predicts the goal at T from the filter's belief.
