@@ -108,7 +108,10 @@ const DrivePlannerInput& Episode::begin_tick(bool with_truth) {
     record_ = std::move(fresh);
   }
   input_.tick = world_->tick();
-  input_.observation = world_->observe();
+  const Observation seen = world_->observe();
+  input_.observation = seen.o;
+  input_.observed = seen.observed();
+  lost_ = seen.lost;
   input_.robot = world_->robot();
   input_.truth.reset();
   if (with_truth) input_.truth = world_->balloon();
@@ -128,6 +131,7 @@ const TickRecord& Episode::finish_tick(const Eigen::Vector4d& u, const Belief* b
   tick_ms_.push_back(ms);
   record_.mode = mode;
   record_.observation = input_.observation;
+  record_.observation_lost = lost_;
   record_.has_estimate = b.has_estimate;
   record_.estimate = b.estimate;
   record_.cov = b.cov;
@@ -160,6 +164,7 @@ TickRecord Episode::final_record() const {
   TickRecord r = base_record();
   // The last belief stays on screen at T; there is no observation or command for the final state.
   r.observation = record_.observation;
+  r.observation_lost = record_.observation_lost;
   r.has_estimate = record_.has_estimate;
   r.estimate = record_.estimate;
   r.cov = record_.cov;

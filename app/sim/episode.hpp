@@ -102,6 +102,7 @@ class Episode {
   std::string planner_name_;
   Eigen::Vector4d control_limit_;
   DrivePlannerInput input_;
+  ObservationLoss lost_ = ObservationLoss::kNone;  // why input_ has no observation, if it has none
   TickRecord record_;
   std::vector<double> tick_ms_;
   double nees_sum_ = 0.0;
