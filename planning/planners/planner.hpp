@@ -27,7 +27,7 @@ namespace bc {
 // What the robot may know at one tick.
 template <class Robot>
 struct PlannerInput {
-  int tick = 0;                     // t, 0..T-1
+  int tick = 0;                     // t, 0..T-1 (one outside is planned as the nearest of them)
   // o(t) = z + noise, or what the sensor measured of it (Measurement::kPosition: [x, y, NaN, NaN]);
   // a part the sensor measures that holds NaN or Inf is rejected.
   Vec4 observation = Vec4::Zero();

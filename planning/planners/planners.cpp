@@ -4,6 +4,7 @@
 //   ekf     goal = the EKF's estimate now (an ablation: filtering without forward prediction)
 //   ekf-pf  goal = the particle predictor's mean at T from the EKF's belief (the paper's method)
 //   oracle  goal = the true balloon at T from the engine's own rollout (the upper bound)
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -37,8 +38,12 @@ class ArmPlanner : public Planner<Robot>, public FaultTarget {
     reset_estimator();
   }
 
-  const PlanResult<Robot>& plan(const PlannerInput<Robot>& in) override {
+  const PlanResult<Robot>& plan(const PlannerInput<Robot>& input) override {
     result_.belief.clear();
+    // A tick outside 0..T-1 is planned as the nearest of them: the horizon T - t must stay within
+    // 1..T, the solver's buffers (and T - t must not overflow).
+    PlannerInput<Robot> in = input;
+    in.tick = std::clamp(input.tick, 0, context_.ticks - 1);
     Control u = step(in, result_.belief);
     // The promise of Planner::plan: a command that is not finite (a state or goal gone bad in a way
     // no check caught) becomes braking from the state, or nothing if even that is not finite.
