@@ -7,6 +7,7 @@
 //   oracle  goal = the true balloon at T from the engine's own rollout (the upper bound)
 // A tick without an observation (PlannerInput::observed false): the EKF predicts and does not
 // update, and ekf-pf's predictor predicts from that belief; the oracle does not look.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -40,8 +41,12 @@ class ArmPlanner : public Planner<Robot>, public FaultTarget {
     reset_estimator();
   }
 
-  const PlanResult<Robot>& plan(const PlannerInput<Robot>& in) override {
+  const PlanResult<Robot>& plan(const PlannerInput<Robot>& input) override {
     result_.belief.clear();
+    // A tick outside 0..T-1 is planned as the nearest of them: the horizon T - t must stay within
+    // 1..T, the solver's buffers (and T - t must not overflow).
+    PlannerInput<Robot> in = input;
+    in.tick = std::clamp(input.tick, 0, context_.ticks - 1);
     Control u = step(in, result_.belief);
     // The promise of Planner::plan: a command that is not finite (a state or goal gone bad in a way
     // no check caught) becomes braking from the state, or nothing if even that is not finite.
