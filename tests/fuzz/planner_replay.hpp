@@ -181,7 +181,9 @@ struct Case {
   std::vector<std::pair<std::uint8_t, double>> overrides;  // (planner_parameters() index modulo its size, value)
   PlannerContext context;
   struct Input {
-    std::uint8_t tick_mode = 0;  // 0: the tick after the last one; else `tick`
+    // 0: the tick after the last one; else `tick`. Bit 0x40 also says the sensor gave nothing
+    // (PlannerInput::observed false), which leaves the ticks of older kept inputs as they were.
+    std::uint8_t tick_mode = 0;
     int tick = 0;
     Vec4 observation = Vec4::Zero();
     Eigen::Matrix<double, 9, 1> robot = Eigen::Matrix<double, 9, 1>::Zero();  // the first 8 for a holonomic base
@@ -399,6 +401,7 @@ Outcome replay_with(const Case& k) {
     input.tick = in.tick_mode == 0 ? (last_tick == std::numeric_limits<int>::max() ? last_tick : last_tick + 1) : in.tick;
     last_tick = input.tick;
     input.observation = in.observation;
+    input.observed = (in.tick_mode & 0x40) == 0;
     input.robot = in.robot.template head<Robot::kStates>();
     if (planner->needs_truth()) input.truth = in.truth;
     std::string where = "plan " + std::to_string(out.plans) + " (tick " + std::to_string(input.tick) + ")";
