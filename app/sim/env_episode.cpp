@@ -115,6 +115,9 @@ void input_from_observation(const double* obs, const ObservationLayout& layout, 
   out.robot.resize(layout.robot_states);
   for (int i = 0; i < layout.robot_states; ++i) out.robot[i] = obs[i];
   for (int i = 0; i < 4; ++i) out.observation[i] = obs[layout.observation() + i];
+  // The environment gives a lost observation (dropout, occlusion) as NaN throughout, as the world
+  // does; a NaN in some entries only is an observation, which the filters reject as a fault.
+  out.observed = !out.observation.array().isNaN().all();
 }
 
 }  // namespace bc

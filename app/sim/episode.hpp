@@ -58,6 +58,8 @@ class Episode {
   int tick() const { return world_->tick(); }
   int ticks() const { return world_->ticks(); }
   bool done() const { return world_->done(); }
+  // Why the last observation drawn (begin_tick) is missing, if it is (kNone: it is not).
+  ObservationLoss observation_lost() const { return lost_; }
   const std::string& planner_name() const { return planner_name_; }
 
   // Switches the planner from this tick on; its filter starts afresh from the next observation.

@@ -127,18 +127,25 @@ class Env {
     // dict is a good part of its cost in Python.
     static PyObject* const keys[] = {PyUnicode_InternFromString("balloon"), PyUnicode_InternFromString("epsilon"),
                                      PyUnicode_InternFromString("success"), PyUnicode_InternFromString("caught"),
-                                     PyUnicode_InternFromString("tick")};
+                                     PyUnicode_InternFromString("tick"), PyUnicode_InternFromString("observation_lost")};
     const World& w = episode_.episode().world();
     const Vec4 z = w.balloon();
     const double eps = w.distance();
     py::dict d;
     const py::object values[] = {vector_array(z.data(), 4), py::float_(eps),
                                  py::bool_(w.done() && eps <= episode_.scene().catch_radius),
-                                 py::bool_(w.caught_at().has_value()), py::int_(w.tick())};
-    for (int i = 0; i < 5; ++i) {
+                                 py::bool_(w.caught_at().has_value()), py::int_(w.tick()), lost_word()};
+    for (int i = 0; i < 6; ++i) {
       if (PyDict_SetItem(d.ptr(), keys[i], values[i].ptr()) != 0) throw py::error_already_set();
     }
     return d;
+  }
+
+  // None while the observation in obs is one; else why the sensor gave none ("dropout", "occlusion").
+  py::object lost_word() const {
+    const ObservationLoss loss = episode_.episode().observation_lost();
+    if (loss == ObservationLoss::kNone) return py::none();
+    return py::str(observation_loss_name(loss));
   }
 
   py::tuple step(const py::handle& action) {

@@ -19,6 +19,7 @@ def drive(env, planner, seed):
     ("gusty", 3, "ekf-pf", False),
     ("paper-differential", 2, "ekf-pf", False),
     ("paper", 4, "oracle", False),
+    ("occluded", 5, "ekf-pf", False),
 ])
 def test_a_python_episode_logs_what_balloon_run_logs(tmp_path, balloon_log, scene, seed, planner, particles):
     extra = ["--particles"] if particles else []
@@ -83,3 +84,23 @@ def test_acting_before_the_environment_is_reset_is_reset_needed():
     p = balloon_catch.Planner("naive", env)
     with pytest.raises(balloon_catch.ResetNeeded, match="reset"):
         p.act(np.zeros(env.observation_space.shape))
+
+
+def test_a_lost_observation_is_nan_throughout_and_info_says_why():
+    env = balloon_catch.BalloonCatchEnv("occluded")
+    obs, info = env.reset(seed=5)
+    words, nan_rows = [], 0
+    terminated = False
+    while not terminated:
+        o = obs[env.layout["observation"]]
+        lost = info["observation_lost"]
+        words.append(lost)
+        if lost is None:
+            assert np.isfinite(o).all()
+        else:
+            assert lost in ("dropout", "occlusion") and np.isnan(o).all()
+            nan_rows += 1
+        obs, reward, terminated, truncated, info = env.step(np.zeros(4))
+    # occluded.yaml drops 3 in 10 observations (fewer than 2 in 10 over 80 ticks: 1.6 % of seeds)
+    # and hides more behind its squares.
+    assert 0.2 * len(words) <= nan_rows < len(words)
