@@ -54,7 +54,15 @@ Distance distance_to_rect(const Vec2& p, const Rect& r) {
 
 BaseHinges::BaseHinges(double base_radius, const ArmCostSettings& settings, const std::vector<Rect>& obstacles,
                        const Vec2& world_size)
-    : base_radius_(base_radius), settings_(settings), obstacles_(obstacles), world_size_(world_size) {}
+    : base_radius_(base_radius), settings_(settings), obstacles_(obstacles), world_size_(world_size) {
+  const bool rect = settings_.obstacle_distance == ObstacleDistance::kRectangle;
+  for (int i = 0; i < static_cast<int>(obstacles_.size()); ++i) {
+    const Rect& r = obstacles_[static_cast<std::size_t>(i)];
+    bounds_.push_back({r.center, rect ? Vec2(0.5 * r.size) : Vec2::Zero(), obstacle_margin(i)});
+  }
+  wall_lo_ = base_radius_ + settings_.wall_clearance;
+  wall_hi_ = world_size_ - Vec2::Constant(wall_lo_);
+}
 
 double BaseHinges::obstacle_margin(int i) const {
   const Rect& r = obstacles_[static_cast<std::size_t>(i)];
@@ -71,22 +79,21 @@ double BaseHinges::obstacle_distance(int i, const Vec2& p) const {
 double BaseHinges::value(const Vec2& p) const {
   double value = 0.0;
   if (settings_.w_obstacle > 0.0) {
-    for (int i = 0; i < static_cast<int>(obstacles_.size()); ++i) {
-      const Rect& r = obstacles_[static_cast<std::size_t>(i)];
-      const double margin = obstacle_margin(i);
+    for (int i = 0; i < static_cast<int>(bounds_.size()); ++i) {
+      const ObstacleBounds& b = bounds_[static_cast<std::size_t>(i)];
       // A cheap rejection for the common case of an obstacle far away: either distance is at least
-      // the largest per-axis gap (to the rectangle, or to the centre).
-      const Vec2 a = (p - r.center).cwiseAbs();
-      const Vec2 q = settings_.obstacle_distance == ObstacleDistance::kRectangle ? Vec2(a - 0.5 * r.size) : a;
-      if (q.maxCoeff() >= margin) continue;
-      const double gap = margin - obstacle_distance(i, p);
+      // the largest per-axis gap (to the rectangle, or to the centre; half is zero for the centre,
+      // and a - 0 is a, bit for bit).
+      const Vec2 q = (p - b.center).cwiseAbs() - b.half;
+      if (q.x() >= b.margin || q.y() >= b.margin) continue;
+      const double gap = b.margin - obstacle_distance(i, p);
       if (gap > 0.0) value += settings_.w_obstacle * gap * gap;
     }
   }
   if (settings_.w_wall > 0.0) {
-    const double lo = base_radius_ + settings_.wall_clearance;
+    const double lo = wall_lo_;
     for (int k = 0; k < 2; ++k) {
-      const double below = lo - p[k], above = p[k] - (world_size_[k] - lo);
+      const double below = lo - p[k], above = p[k] - wall_hi_[k];
       if (below > 0.0) value += settings_.w_wall * below * below;
       if (above > 0.0) value += settings_.w_wall * above * above;
     }
@@ -100,12 +107,12 @@ BasePenalty BaseHinges::derivatives(const Vec2& p, HessianKind hessian) const {
   BasePenalty out;
   if (settings_.w_obstacle > 0.0) {
     const double w = settings_.w_obstacle;
-    for (int i = 0; i < static_cast<int>(obstacles_.size()); ++i) {
+    for (int i = 0; i < static_cast<int>(bounds_.size()); ++i) {
       const Rect& r = obstacles_[static_cast<std::size_t>(i)];
-      const double margin = obstacle_margin(i);
-      const Vec2 a = (p - r.center).cwiseAbs();
-      const Vec2 q = settings_.obstacle_distance == ObstacleDistance::kRectangle ? Vec2(a - 0.5 * r.size) : a;
-      if (q.maxCoeff() >= margin) continue;  // as in value()
+      const ObstacleBounds& b = bounds_[static_cast<std::size_t>(i)];
+      const double margin = b.margin;
+      const Vec2 q = (p - b.center).cwiseAbs() - b.half;
+      if (q.x() >= margin || q.y() >= margin) continue;  // as in value()
       const Distance dist = settings_.obstacle_distance == ObstacleDistance::kCenter ? distance_to_point(p, r.center)
                                                                                      : distance_to_rect(p, r);
       const double gap = margin - dist.d;
@@ -118,9 +125,9 @@ BasePenalty BaseHinges::derivatives(const Vec2& p, HessianKind hessian) const {
   }
   if (settings_.w_wall > 0.0) {
     const double w = settings_.w_wall;
-    const double lo = base_radius_ + settings_.wall_clearance;
+    const double lo = wall_lo_;
     for (int k = 0; k < 2; ++k) {
-      const double below = lo - p[k], above = p[k] - (world_size_[k] - lo);
+      const double below = lo - p[k], above = p[k] - wall_hi_[k];
       if (below > 0.0) {
         out.value += w * below * below;
         out.grad[k] -= 2.0 * w * below;

@@ -111,10 +111,20 @@ class BaseHinges {
   BasePenalty derivatives(const Vec2& p, HessianKind hessian) const;
 
  private:
+  // What value() and derivatives() test every node against, computed once: per obstacle its centre,
+  // the half size the per-axis rejection subtracts (zero for kCenter) and its margin; the walls'
+  // bounds on the base centre.
+  struct ObstacleBounds {
+    Vec2 center, half;
+    double margin;
+  };
   double base_radius_;
   ArmCostSettings settings_;
   std::vector<Rect> obstacles_;
   Vec2 world_size_;
+  std::vector<ObstacleBounds> bounds_;
+  double wall_lo_ = 0.0;
+  Vec2 wall_hi_ = Vec2::Zero();
 };
 
 // ---------------------------------------------------------------------------------------------
