@@ -106,6 +106,8 @@ class BaseHinges {
   double obstacle_distance(int i, const Vec2& p) const;
 
   double value(const Vec2& p) const;
+  // value() is never negative: each hinge is added only with a positive weight.
+  bool nonnegative() const { return true; }
   // With the Hessian per settings().base_hessian, or of the kind given.
   BasePenalty derivatives(const Vec2& p) const;
   BasePenalty derivatives(const Vec2& p, HessianKind hessian) const;
@@ -138,6 +140,7 @@ class ControlEffort final : public CostTerm<Dynamics> {
   using typename CostTerm<Dynamics>::Control;
   explicit ControlEffort(double lambda_u) : lambda_u_(lambda_u) {}
   double value(int, const State&, const Control* u) const override { return lambda_u_ * u->squaredNorm(); }
+  bool nonnegative() const override { return lambda_u_ >= 0.0; }
   void add_derivatives(int, const State&, const Control* u, Expansion<Dynamics>& q) const override {
     const double two_lambda = 2.0 * lambda_u_;
     q.Qu += two_lambda * *u;
@@ -156,6 +159,7 @@ class BaseHingeTerm final : public CostTerm<Dynamics> {
   using typename CostTerm<Dynamics>::Control;
   explicit BaseHingeTerm(const BaseHinges& hinges) : hinges_(hinges) {}
   double value(int, const State& x, const Control*) const override { return hinges_.value(x.template head<2>()); }
+  bool nonnegative() const override { return hinges_.nonnegative(); }
   void add_derivatives(int, const State& x, const Control*, Expansion<Dynamics>& q) const override {
     const BasePenalty b = hinges_.derivatives(x.template head<2>());
     q.Qx.template head<2>() += b.grad;
@@ -180,6 +184,7 @@ class EndEffectorGoal final : public CostTerm<Robot> {
   double value(int, const State& x, const Control*) const override {
     return weight_ * (robot_.end_effector(x) - goal_).squaredNorm();
   }
+  bool nonnegative() const override { return weight_ >= 0.0; }
   void add_derivatives(int, const State& x, const Control*, Expansion<Robot>& q) const override;
 
  private:
@@ -198,6 +203,7 @@ class ArmReach final : public CostTerm<Robot> {
   ArmReach(const Robot& robot, double weight, double reach_max) : robot_(robot), weight_(weight), reach_max_(reach_max) {}
   double value(int, const State& x, const Control*) const override;
   void add_derivatives(int, const State& x, const Control*, Expansion<Robot>& q) const override;
+  bool nonnegative() const override { return true; }  // 0 for a weight <= 0
 
  private:
   const Robot& robot_;
@@ -241,6 +247,7 @@ class MovingDisc final : public CostTerm<Robot> {
   void clear() { path_.clear(); }
   double value(int t, const State& x, const Control*) const override;
   void add_derivatives(int t, const State& x, const Control*, Expansion<Robot>& q) const override;
+  bool nonnegative() const override { return path_.empty() || weight_ >= 0.0; }
 
  private:
   const Robot& robot_;

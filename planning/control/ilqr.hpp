@@ -138,9 +138,21 @@ class Ilqr {
  private:
   const IlqrResult& solve_capped(const State& x0, int horizon, const std::vector<Control>& initial,
                                  int max_iterations);
+  // The line search's acceptance test, negated, on a partial sum of the candidate's cost: true when
+  // a step whose whole cost is at least J_partial is rejected (active: the cost's terms are all
+  // nonnegative, so that the partial sum bounds the whole).
+  struct StepTest {
+    bool active;
+    double J, expected, accept;
+    bool operator()(double J_partial) const {
+      const double ratio = expected > 0.0 ? (J - J_partial) / expected : (J_partial < J ? 1.0 : -1.0);
+      return !(ratio > accept);
+    }
+  };
   double rollout(const State& x0);
   bool backward_pass(double mu, double& dV1, double& dV2);
-  double forward_pass(const State& x0, double alpha);
+  // The cost of the step alpha's rollout, or, once `rejects` rules it out, the partial sum so far.
+  double forward_pass(const State& x0, double alpha, const StepTest& rejects);
   void resize_buffers(int n);
 
   const Problem<Dynamics>& problem_;

@@ -49,12 +49,16 @@ double Ilqr<Dynamics>::rollout(const State& x0) {
 }
 
 template <class Dynamics>
-double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha) {
+double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha, const StepTest& rejects) {
   const Cost<Dynamics>& cost = problem_.cost;
   const int n = static_cast<int>(u_.size());
   x_new_[0] = x0;
   double J = 0.0;
   for (int t = 0; t < n; ++t) {
+    // With nonnegative terms the sum so far bounds the whole from below, and the acceptance test is
+    // monotone in it (rounding is monotone too): once it fails here it fails at the end, so the
+    // rest of this rejected rollout is not needed. The same steps are accepted as with a full rollout.
+    if (rejects.active && rejects(J)) return J;
     const State dx = x_new_[t] - x_[t];
     // ubar + alpha k lies in the box (the box-QP's k does, and the box is convex); only the feedback
     // on the free dimensions can leave it, and the rollout projects that back (Tassa et al. 2014).
@@ -168,6 +172,7 @@ const IlqrResult& Ilqr<Dynamics>::solve_capped(const State& x0, int horizon, con
   };
 
   IlqrStatus status = IlqrStatus::kIterationLimit;
+  const bool early_exit = problem_.cost.nonnegative();
   bool probed = false;  // an undamped convergence check since the last accepted step
   for (int iter = 0; iter < max_iterations; ++iter) {
     if (settings_.max_solve_time > 0.0 &&
@@ -201,14 +206,16 @@ const IlqrResult& Ilqr<Dynamics>::solve_capped(const State& x0, int horizon, con
     }
     bool accepted = false;
     double alpha = 1.0, J_new = J;
-    for (int ls = 0; ls < settings_.line_search_steps; ++ls, alpha *= 0.5) {
-      J_new = forward_pass(x0, alpha);
+    for (int ls = 0; ls < settings_.line_search_steps; ++ls) {
       const double expected = -(alpha * dV1 + alpha * alpha * dV2);
+      const StepTest rejects{early_exit, J, expected, settings_.line_search_accept};
+      J_new = forward_pass(x0, alpha, rejects);
       const double ratio = expected > 0.0 ? (J - J_new) / expected : (J_new < J ? 1.0 : -1.0);
       if (std::isfinite(J_new) && ratio > settings_.line_search_accept) {
         accepted = true;
         break;
       }
+      alpha *= 0.5;
     }
     if (!accepted) {
       raise();

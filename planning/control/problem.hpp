@@ -57,6 +57,10 @@ class CostTerm {
   virtual ~CostTerm() = default;
   virtual double value(int t, const State& x, const Control* u) const = 0;
   virtual void add_derivatives(int t, const State& x, const Control* u, Expansion<Dynamics>& q) const = 0;
+  // True when value() is never negative (or NaN for finite input), with the parameters it has now. The
+  // solver then knows a partial sum of the cost along a trajectory bounds the whole from below, and
+  // stops rolling out a line-search step as soon as that sum rules the step out.
+  virtual bool nonnegative() const { return false; }
 };
 
 // The terms of a cost, by the nodes they apply to. Not owning: the terms outlive the cost (a planner
@@ -85,6 +89,15 @@ struct Cost {
     double l = 0.0;
     for (const auto* term : nodes) l += term->value(t, x, nullptr);
     return l;
+  }
+  // Every term nonnegative (CostTerm::nonnegative).
+  bool nonnegative() const {
+    for (const auto* list : {&running, &terminal, &nodes}) {
+      for (const auto* term : *list) {
+        if (!term->nonnegative()) return false;
+      }
+    }
+    return true;
   }
   void add_running_derivatives(int t, const State& x, const Control& u, Expansion<Dynamics>& q) const {
     for (const auto* term : running) term->add_derivatives(t, x, &u, q);
