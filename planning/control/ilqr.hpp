@@ -43,7 +43,11 @@ struct IlqrSettings {
   // the terminal cost of a 0.1 mm miss.
   double tolerance_abs = 1.0e-6;
   double tolerance_rel = 1.0e-4;
-  int line_search_steps = 10;         // alphas 1, 1/2, ..., 2^-(steps-1)
+  int line_search_steps = 10;         // rollouts tried: alphas 1, 1/2, ..., 2^-(steps-1) when halving
+  // After a rejected step, the next alpha from a parabola through J(0), the model's slope and the
+  // rejected J (within [0.1, 0.5] of the last alpha) instead of alpha / 2: fewer rollouts to a short
+  // step. The planners set it (GoalReacherSettings::default_ilqr_settings).
+  bool line_search_interpolate = false;
   double line_search_accept = 1.0e-4; // c: accept when actual / expected improvement > c
   double mu_init = 0.0;               // initial regularisation (units of Quu); 0: plain Newton steps
   double mu_min = 1.0e-6;             // a raised mu starts here; a lowered one below it becomes 0

@@ -1,9 +1,25 @@
 #pragma once
 // The generic iLQR solver's implementation (ilqr.hpp). Included by ilqr.hpp; the shipped robots'
 // instantiations are compiled once, in ilqr.cpp.
+#include <algorithm>
+#include <cmath>
+
 #include "planning/control/ilqr.hpp"
 
 namespace bc {
+
+// The factor by which a rejected line-search step is shortened (IlqrSettings::line_search_interpolate).
+// Halving walks down to a short step one rollout at a time. Interpolation jumps to the minimiser of
+// the parabola through J(0), the model's slope dV1 at alpha = 0 and the rejected J(alpha) (Nocedal and
+// Wright, section 3.5), kept within [0.1, 0.5] of alpha. J(alpha) may be a partial sum that already
+// ruled the step out (forward_pass): a lower bound, which can only make the next step longer.
+inline double line_search_factor(bool interpolate, double J0, double J_alpha, double alpha, double dV1) {
+  if (!interpolate) return 0.5;
+  if (!std::isfinite(J_alpha) || !(dV1 < 0.0)) return 0.1;
+  const double curvature = (J_alpha - J0 - alpha * dV1) / (alpha * alpha);
+  if (!(curvature > 0.0)) return 0.5;
+  return std::clamp(-dV1 / (2.0 * curvature) / alpha, 0.1, 0.5);
+}
 
 template <class Dynamics>
 Ilqr<Dynamics>::Ilqr(const Problem<Dynamics>& problem, const IlqrSettings& settings, int max_horizon)
@@ -215,7 +231,7 @@ const IlqrResult& Ilqr<Dynamics>::solve_capped(const State& x0, int horizon, con
         accepted = true;
         break;
       }
-      alpha *= 0.5;
+      alpha *= line_search_factor(settings_.line_search_interpolate, J, J_new, alpha, dV1);
     }
     if (!accepted) {
       raise();

@@ -11,6 +11,10 @@ IlqrSettings GoalReacherSettings::default_ilqr_settings() {
   // 10 instead of 50 an ekf-pf episode took 43 ms instead of 117 ms and caught as often, with 7 and
   // then 5 (the last 20 ticks keep end_iterations) less again for as many catches (docs/method.md).
   s.max_iterations = 5;
+  // 6 in 10 accepted steps are shorter than alpha = 1 (a third of them 1/16 or less), and halving
+  // took 3.2 rollouts per accepted step: interpolating cuts an ekf-pf episode's CPU time by a
+  // quarter, with as many catches on 2000 development trials (docs/benchmarks.md).
+  s.line_search_interpolate = true;
   return s;
 }
 
