@@ -43,7 +43,11 @@ struct IlqrSettings {
   // the terminal cost of a 0.1 mm miss.
   double tolerance_abs = 1.0e-6;
   double tolerance_rel = 1.0e-4;
-  int line_search_steps = 10;         // alphas 1, 1/2, ..., 2^-(steps-1)
+  int line_search_steps = 10;         // rollouts tried: alphas 1, 1/2, ..., 2^-(steps-1) when halving
+  // After a rejected step, the next alpha from a parabola through J(0), the model's slope and the
+  // rejected J (within [0.1, 0.5] of the last alpha) instead of alpha / 2: fewer rollouts to a short
+  // step. The planners set it (GoalReacherSettings::default_ilqr_settings).
+  bool line_search_interpolate = false;
   double line_search_accept = 1.0e-4; // c: accept when actual / expected improvement > c
   double mu_init = 0.0;               // initial regularisation (units of Quu); 0: plain Newton steps
   double mu_min = 1.0e-6;             // a raised mu starts here; a lowered one below it becomes 0
@@ -138,9 +142,21 @@ class Ilqr {
  private:
   const IlqrResult& solve_capped(const State& x0, int horizon, const std::vector<Control>& initial,
                                  int max_iterations);
+  // The line search's acceptance test, negated, on a partial sum of the candidate's cost: true when
+  // a step whose whole cost is at least J_partial is rejected (active: the cost's terms are all
+  // nonnegative, so that the partial sum bounds the whole).
+  struct StepTest {
+    bool active;
+    double J, expected, accept;
+    bool operator()(double J_partial) const {
+      const double ratio = expected > 0.0 ? (J - J_partial) / expected : (J_partial < J ? 1.0 : -1.0);
+      return !(ratio > accept);
+    }
+  };
   double rollout(const State& x0);
   bool backward_pass(double mu, double& dV1, double& dV2);
-  double forward_pass(const State& x0, double alpha);
+  // The cost of the step alpha's rollout, or, once `rejects` rules it out, the partial sum so far.
+  double forward_pass(const State& x0, double alpha, const StepTest& rejects);
   void resize_buffers(int n);
 
   const Problem<Dynamics>& problem_;

@@ -1,9 +1,25 @@
 #pragma once
 // The generic iLQR solver's implementation (ilqr.hpp). Included by ilqr.hpp; the shipped robots'
 // instantiations are compiled once, in ilqr.cpp.
+#include <algorithm>
+#include <cmath>
+
 #include "planning/control/ilqr.hpp"
 
 namespace bc {
+
+// The factor by which a rejected line-search step is shortened (IlqrSettings::line_search_interpolate).
+// Halving walks down to a short step one rollout at a time. Interpolation jumps to the minimiser of
+// the parabola through J(0), the model's slope dV1 at alpha = 0 and the rejected J(alpha) (Nocedal and
+// Wright, section 3.5), kept within [0.1, 0.5] of alpha. J(alpha) may be a partial sum that already
+// ruled the step out (forward_pass): a lower bound, which can only make the next step longer.
+inline double line_search_factor(bool interpolate, double J0, double J_alpha, double alpha, double dV1) {
+  if (!interpolate) return 0.5;
+  if (!std::isfinite(J_alpha) || !(dV1 < 0.0)) return 0.1;
+  const double curvature = (J_alpha - J0 - alpha * dV1) / (alpha * alpha);
+  if (!(curvature > 0.0)) return 0.5;
+  return std::clamp(-dV1 / (2.0 * curvature) / alpha, 0.1, 0.5);
+}
 
 template <class Dynamics>
 Ilqr<Dynamics>::Ilqr(const Problem<Dynamics>& problem, const IlqrSettings& settings, int max_horizon)
@@ -49,12 +65,16 @@ double Ilqr<Dynamics>::rollout(const State& x0) {
 }
 
 template <class Dynamics>
-double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha) {
+double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha, const StepTest& rejects) {
   const Cost<Dynamics>& cost = problem_.cost;
   const int n = static_cast<int>(u_.size());
   x_new_[0] = x0;
   double J = 0.0;
   for (int t = 0; t < n; ++t) {
+    // With nonnegative terms the sum so far bounds the whole from below, and the acceptance test is
+    // monotone in it (rounding is monotone too): once it fails here it fails at the end, so the
+    // rest of this rejected rollout is not needed. The same steps are accepted as with a full rollout.
+    if (rejects.active && rejects(J)) return J;
     const State dx = x_new_[t] - x_[t];
     // ubar + alpha k lies in the box (the box-QP's k does, and the box is convex); only the feedback
     // on the free dimensions can leave it, and the rollout projects that back (Tassa et al. 2014).
@@ -168,6 +188,7 @@ const IlqrResult& Ilqr<Dynamics>::solve_capped(const State& x0, int horizon, con
   };
 
   IlqrStatus status = IlqrStatus::kIterationLimit;
+  const bool early_exit = problem_.cost.nonnegative();
   bool probed = false;  // an undamped convergence check since the last accepted step
   for (int iter = 0; iter < max_iterations; ++iter) {
     if (settings_.max_solve_time > 0.0 &&
@@ -201,14 +222,16 @@ const IlqrResult& Ilqr<Dynamics>::solve_capped(const State& x0, int horizon, con
     }
     bool accepted = false;
     double alpha = 1.0, J_new = J;
-    for (int ls = 0; ls < settings_.line_search_steps; ++ls, alpha *= 0.5) {
-      J_new = forward_pass(x0, alpha);
+    for (int ls = 0; ls < settings_.line_search_steps; ++ls) {
       const double expected = -(alpha * dV1 + alpha * alpha * dV2);
+      const StepTest rejects{early_exit, J, expected, settings_.line_search_accept};
+      J_new = forward_pass(x0, alpha, rejects);
       const double ratio = expected > 0.0 ? (J - J_new) / expected : (J_new < J ? 1.0 : -1.0);
       if (std::isfinite(J_new) && ratio > settings_.line_search_accept) {
         accepted = true;
         break;
       }
+      alpha *= line_search_factor(settings_.line_search_interpolate, J, J_new, alpha, dV1);
     }
     if (!accepted) {
       raise();
