@@ -289,7 +289,42 @@ void BalloonEkf::predict() {
     healthy = f4_.healthy();
   }
   contact_ticks_ += contact ? 1 : 0;
-  if (!healthy) initialized_ = false;  // the next finite observation re-initialises
+  if (!healthy) {
+    initialized_ = false;  // the next finite observation re-initialises
+    return;
+  }
+  if (settings_.augment_phi) {
+    bound_spread(f5_);
+  } else {
+    bound_spread(f4_);
+  }
+}
+
+// The balloon is inside the world and no faster than the wind and its gusts make it, so a spread
+// wider than a uniform one over the world (sd W / sqrt(12) per axis), or a speed spread beyond
+// EkfSettings::max_speed_std, says nothing the world does not. Left to grow, as it does over many
+// ticks without an observation, the spread feeds itself: every surface within three sds adds
+// contact noise in proportion to the velocity spread, and more surfaces come within reach as the
+// position spread grows; within 25 ticks the covariance overflowed. The bound is a congruence D P D
+// with D diagonal (at most 1 on the bounded axes, 1 elsewhere): P stays positive definite and keeps
+// its correlations. A filter that observes stays far below it.
+template <class Filter>
+void BalloonEkf::bound_spread(Filter& filter) {
+  const Vec2 world = p4_.model.map().world_size;
+  const double cap[4] = {world.x() * world.x() / 12.0, world.y() * world.y() / 12.0,
+                         settings_.max_speed_std * settings_.max_speed_std,
+                         settings_.max_speed_std * settings_.max_speed_std};
+  auto P = filter.P();
+  bool bounded = false;
+  for (int i = 0; i < 4; ++i) {
+    if (P(i, i) > cap[i]) {
+      const double d = std::sqrt(cap[i] / P(i, i));
+      P.row(i) *= d;
+      P.col(i) *= d;
+      bounded = true;
+    }
+  }
+  if (bounded) filter.set_covariance_unchecked(P);
 }
 
 bool BalloonEkf::measured_finite(const Vec4& o) const {

@@ -225,6 +225,10 @@ struct EkfSettings {
   // per axis (m/s, > 0). 0.5 is the reference prototype's; the engine draws the start velocity
   // N(0, 0.2^2), so on the shipped scenes it is conservative (docs/estimation.md).
   double initial_velocity_std = 0.5;
+  // The largest velocity spread per axis the prediction keeps (m/s): the balloon's speeds stay below
+  // about 2 m/s in paper.yaml and 5 m/s in gusty.yaml's gusts (the largest over 15 episodes each,
+  // naive's runs). Reached only after many ticks without an observation (BalloonEkf::bound_spread).
+  double max_speed_std = 5.0;
   KalmanSettings kalman;              // kState's gate (4 dof) and the repair floor
   double gate_nis_position = kChi2_2dof_999;  // kPosition's gate (2 dof), in place of kalman.gate_nis;
                                               // <= 0: no gate
@@ -334,6 +338,9 @@ class BalloonEkf {
   ExtendedKalmanFilter<BalloonProcess<5>>& filter5() { return f5_; }
 
  private:
+  // Caps the position variances at the world's and the velocity ones at max_speed_std (ekf.cpp).
+  template <class Filter>
+  void bound_spread(Filter& filter);
   void initialize(const Vec4& o, const Vec2& p_base);
   // Whether the measured part of o is finite.
   bool measured_finite(const Vec4& o) const;

@@ -22,7 +22,7 @@ namespace {
 
 std::string log_text(const RecordingHeader& h, const std::vector<TickRecord>& recs) {
   std::string s = header_line(h) + "\n";
-  for (const TickRecord& r : recs) s += tick_line(r, false) + "\n";
+  for (const TickRecord& r : recs) s += tick_line(r, h.particles) + "\n";
   EpisodeSummary sum;
   sum.scene = h.scene.name;
   sum.planner = "naive";
@@ -166,8 +166,13 @@ TEST(LostObservationFrame, AnOccludedRunsLogRedrawsTheSameFrames) {
   RecordingHeader h;
   h.scene = scene;
   h.planner = o.planner;
+  h.particles = true;  // the records keep the predictor's particles, which the frames draw
   std::vector<TickRecord> recs;
   run_episode(scene, o, [&](const TickRecord& r) { recs.push_back(r); });
+  // What the header says of the episode, as `balloon run` writes it (the HUD shows phi told).
+  h.seed = o.seed;
+  h.phi_told = recs.front().phi_told;
+  h.phi_true = recs.front().phi_true;
   int lost = 0;
   for (const TickRecord& r : recs) lost += r.observation_lost != ObservationLoss::kNone;
   EXPECT_GT(lost, 10);

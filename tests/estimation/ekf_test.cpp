@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -579,6 +580,52 @@ TEST(BalloonEkf, WithoutAnObservationItPredictsAsTheClosedFormAndDoesNotUpdate) 
     // The next observation is folded in as usual, against the P grown over 20 ticks.
     EXPECT_TRUE(ekf.step(Vec4(z[0] + 0.5, z[1] - 0.5, 0.4, -0.3), base, far).accepted());
     EXPECT_EQ(ekf.stats().kalman.updates, 1);
+  }
+}
+
+}  // namespace
+}  // namespace bc
+
+namespace bc {
+namespace {
+
+// Many ticks without an observation: the prediction's spread is bounded by the world (position sd
+// at most W / sqrt(12) per axis: a variance of 36 / 12 = 3 m^2 in the paper's 6 m world) and by
+// max_speed_std (5 m/s: 25 m^2/s^2), and stays finite and positive definite. Unbounded, the contact
+// noise of the surfaces within reach fed on the velocity spread, and the covariance overflowed
+// within 25 ticks (tests/sim/test_lost_observations.cpp saw it as a lost estimate).
+TEST(BalloonEkf, ManyTicksWithoutAnObservationKeepTheSpreadWithinTheWorldAndTheSpeedBound) {
+  const Scene scene = paper_scene();
+  const BalloonModel g(make_wind_field(scene), make_balloon_map(scene), scene.dt);
+  RobotBodies far;
+  for (MovingCapsule& c : far.parts) c = {Vec2(-30.0, -30.0), Vec2(-30.0, -30.0), Vec2::Zero(), Vec2::Zero(), 0.25};
+  for (const bool augment : {false, true}) {
+    SCOPED_TRACE(augment ? "phi learned" : "phi fixed");
+    EkfSettings settings;
+    settings.augment_phi = augment;
+    ASSERT_EQ(settings.max_speed_std, 5.0);
+    BalloonEkf ekf(g, settings);
+    ekf.reset(scene.wind.phi);
+    // Observed once from the far corner: sigma 0.2 * 4.95 m, about 1 m on every axis.
+    ekf.step(Vec4(4.0, 4.0, 0.9, -0.8), Vec2(0.5, 0.5), far);
+    ASSERT_TRUE(ekf.initialized());
+    double widest_v = 0.0;
+    for (int t = 0; t < 200; ++t) {
+      ekf.step_unobserved(far);
+      ASSERT_TRUE(ekf.initialized()) << "tick " << t;
+      const Mat4 S = ekf.Sigma();
+      ASSERT_TRUE(S.allFinite() && ekf.z().allFinite()) << "tick " << t;
+      EXPECT_LE(S(0, 0), 3.0 * (1 + 1e-12)) << "tick " << t;
+      EXPECT_LE(S(1, 1), 3.0 * (1 + 1e-12)) << "tick " << t;
+      EXPECT_LE(S(2, 2), 25.0 * (1 + 1e-12)) << "tick " << t;
+      EXPECT_LE(S(3, 3), 25.0 * (1 + 1e-12)) << "tick " << t;
+      EXPECT_GT(Eigen::LDLT<Mat4>(S).vectorD().minCoeff(), 0.0) << "tick " << t;
+      widest_v = std::max(widest_v, S(2, 2));
+      // The mean stays inside the world (its walls reflect it).
+      EXPECT_TRUE(ekf.z().x() >= 0.0 && ekf.z().x() <= 6.0 && ekf.z().y() >= 0.0 && ekf.z().y() <= 6.0) << "tick " << t;
+    }
+    // The bound was reached, not merely respected by a spread that stayed small.
+    EXPECT_NEAR(widest_v, 25.0, 1e-9);
   }
 }
 
