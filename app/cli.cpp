@@ -123,6 +123,17 @@ int run_cli(int argc, char** argv) {
   replay->add_option("--video", po.render.video, "Write an MP4")->type_name("FILE.mp4");
   replay->add_flag("--quiet", po.quiet, "Print only the log's summary");
   replay->add_flag("--force", po.force, "Overwrite existing output files");
+  int replay_from = 0;
+  CLI::Option* from_option =
+      replay->add_option("--from", replay_from,
+                         "What-if branch: re-simulate the log to tick K (checking every tick against it), then let "
+                         "--planner and/or --keys go on from K")
+          ->type_name("K");
+  replay->add_option("--planner", po.planner, "With --from: the planner from tick K on (default: the log's at K)")
+      ->type_name("NAME");
+  replay->add_option("--keys", po.keys, "With --from: a keyboard script played from tick K on (docs/keys.md)")
+      ->type_name("SCRIPT");
+  replay->add_option("--log", po.branch_log, "With --from: write the branch as JSON Lines")->type_name("FILE.jsonl");
   replay_flags.add(replay, po.render);
 
   // balloon play
@@ -256,6 +267,7 @@ int run_cli(int argc, char** argv) {
     return eval_command(eo, std::cout, std::cerr);
   }
   if (replay->parsed()) {
+    if (from_option->count() > 0) po.from = replay_from;
     replay_flags.apply(po.render);
     return replay_command(po, std::cout, std::cerr);
   }

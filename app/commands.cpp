@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "app/json_writer.hpp"
+#include "app/play.hpp"
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
 #include "app/sim/planner_overrides.hpp"
@@ -205,6 +206,11 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
 }
 
 int replay_command(const ReplayOptions& o, std::ostream& out, std::ostream& err) {
+  if (o.from) return branch_command(o, out, err);
+  if (!o.planner.empty() || !o.keys.empty() || !o.branch_log.empty()) {
+    err << "balloon replay: --planner, --keys and --log take over a re-simulation: they need --from K\n";
+    return kExitBadInput;
+  }
   InterruptGuard guard;
   if (o.render.video.empty() && o.render.png_dir.empty()) {
     err << "balloon replay: nothing to write (give --video FILE.mp4 and/or --png DIR)\n";

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,12 @@ struct ReplayOptions {
   bool quiet = false;
   bool force = false;
   RenderOptions render;
+  // A what-if branch (--from K): the episode re-simulated to tick K, then `planner` (empty: the one
+  // running at K) and/or the key script `keys` go on from there; `branch_log` is the new log.
+  std::optional<int> from;
+  std::string planner;
+  std::string keys;
+  std::string branch_log;
 };
 
 // `balloon scene check FILE`: one OK line on `out`, or the loader's one-line error on `err` (exit 2).

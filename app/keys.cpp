@@ -69,6 +69,7 @@ const std::vector<KeyInfo>& key_map() {
       {"4", "overlay: particles on / off"},
       {"5", "overlay: plan on / off"},
       {"6", "overlay: HUD on / off"},
+      {"b", "back 10 ticks: the episode re-simulated from its start to there, then go on (what if...?)"},
       {"r", "restart with the next seed"},
       {"c", "save a PNG snapshot (in any mode)"},
       {"q", "quit"},

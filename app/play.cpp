@@ -10,6 +10,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "app/branch.hpp"
 #include "app/commands.hpp"
 #include "app/keys.hpp"
 #include "app/recorder.hpp"
@@ -47,10 +48,12 @@ std::string next_planner(const std::string& name) {
   return *(it + 1);
 }
 
-// The outputs of one episode, under their temporary names until commit().
+// The outputs of one episode, under their temporary names until commit(), and what they hold so
+// far (a step back re-simulates the episode from it).
 class EpisodeFiles {
  public:
   EpisodeFiles(const PlayOptions& o, const Scene& scene, const RecordingHeader& header, const RenderOptions& render) {
+    history_.header = header;
     if (!o.log.empty()) {
       remove_stale_partials(o.log);
       log_file_ = std::make_unique<PendingFile>(o.log);
@@ -62,11 +65,15 @@ class EpisodeFiles {
   FrameOutputs& frames() { return *frames_; }
   void event(const KeyEvent& e) {
     if (log_) log_->write_event(e);
+    history_.key_events.push_back(e);
   }
   void tick(const TickRecord& r) {
     if (log_) log_->write(r);
     frames_->push(r);
+    history_.records.push_back(r);
   }
+  // The header, the records of ticks 0..k-1 and the key events written so far.
+  const Recording& history() const { return history_; }
   // The final state and the summary, then every file under its final name.
   void commit(const TickRecord& last, const EpisodeSummary& s) {
     if (log_) {
@@ -87,6 +94,7 @@ class EpisodeFiles {
   std::unique_ptr<PendingFile> log_file_;
   std::unique_ptr<LogWriter> log_;
   std::unique_ptr<FrameOutputs> frames_;
+  Recording history_;
 };
 
 // What a key taken now asks of the loop.
@@ -118,7 +126,11 @@ class Play {
   int run() {
     if (!o_.quiet && !o_.settings.empty())
       err_ << settings_note(o_.settings) << "\n";
-    start_episode(std::nullopt);
+    if (o_.branch) {
+      start_branch();
+    } else {
+      start_episode(std::nullopt);
+    }
     if (o_.window) window_ = open_window("balloon play: " + scene_.name);
     std::size_t next = 0;  // the script entry being taken
     int left = script_.entries.empty() ? 0 : script_.entries.front().count;
@@ -188,16 +200,84 @@ class Play {
     h.phi_told = episode_->world().phi_told();
     h.phi_true = episode_->world().phi_true();
     h.particles = o_.particles;
+    open_files(h, {}, {}, 0);
+    caught_seen_ = false;
+    catch_counted_ = false;
+    catch_seconds_.reset();
+    manual_since_ = 0;
+    if (first_event) files_->event(*first_event);
+    files_->frames().set_hud_note(hud_note());
+  }
+
+  // The files of the episode, with the ticks 0..k-1 of `records` and the events taken before tick k
+  // already in them (drawn, but not shown in the window).
+  void open_files(const RecordingHeader& h, const std::vector<TickRecord>& records, const std::vector<KeyEvent>& events,
+                  int k) {
     RenderOptions render = o_.render;
     render.overlays = overlays_;
     if (o_.window) {
       render.on_frame = [this](const cv::Mat& f, int tick, int sub, bool final) { on_frame(f, tick, sub, final); };
     }
     files_ = std::make_unique<EpisodeFiles>(o_, scene_, h, render);
-    caught_seen_ = false;
-    catch_seconds_.reset();
-    manual_since_ = 0;
-    if (first_event) files_->event(*first_event);
+    files_->frames().set_hud_note(hud_note());
+    rewinding_ = true;
+    std::size_t next = 0;
+    for (int t = 0; t < k; ++t) {
+      for (; next < events.size() && events[next].tick <= t; ++next) {
+        if (events[next].tick == t) files_->event(events[next]);
+      }
+      files_->tick(records[static_cast<std::size_t>(t)]);
+    }
+    rewinding_ = false;
+  }
+
+  // The first episode of a branch: the log's, re-simulated to tick K and checked on the way (a
+  // difference throws ReproductionError before any file is opened), then planner_ from K on.
+  void start_branch() {
+    const Recording& src = *o_.branch;
+    const int k = o_.branch_tick;
+    Resimulated re = resimulate(scene_, src, k, planner_, planner_settings_, o_.window, o_.branch_log);
+    episode_ = std::move(re.episode);
+    ++episodes_;
+    RecordingHeader h = src.header;
+    h.version = program_version();
+    h.command = "replay";
+    if (k == 0) h.planner = planner_;
+    h.branch_log = o_.branch_log;
+    h.branch_tick = k;
+    open_files(h, re.records, src.key_events, k);
+    caught_seen_ = episode_->world().caught_at().has_value();
+    catch_counted_ = false;
+    manual_since_ = k;
+  }
+
+  // `b`: the episode re-simulated from its start to kStepBackTicks before the current tick, so that
+  // the world is bit for bit what it was there; its files hold those ticks again, and the current
+  // planner (or the person, in manual mode) goes on from there.
+  void step_back(const std::string& key) {
+    const int target = std::max(0, episode_->tick() - kStepBackTicks);
+    const Recording history = files_->history();
+    Resimulated re;
+    try {
+      re = resimulate(scene_, history, target, planner_, planner_settings_, o_.window, "");
+    } catch (const ReproductionError& e) {
+      // The same binary re-running the same ticks: a difference is a bug in the loop's determinism.
+      throw std::logic_error(std::string("step back: ") + e.what());
+    }
+    files_->discard();
+    files_.reset();
+    episode_ = std::move(re.episode);
+    ++rewinds_;
+    open_files(history.header, re.records, history.key_events, target);
+    caught_seen_ = episode_->world().caught_at().has_value();
+    if (!caught_seen_ && catch_counted_) {
+      --catches_;  // the manual catch undone
+      catch_counted_ = false;
+      catch_seconds_.reset();
+    }
+    manual_since_ = std::min(manual_since_, target);
+    event(key, "back to tick " + std::to_string(target));
+    files_->frames().set_overlays(overlays_);
     files_->frames().set_hud_note(hud_note());
   }
 
@@ -251,6 +331,8 @@ class Play {
     } else if (key == "c" || (key == "s" && !manual_)) {
       event(key, "snapshot");
       snapshot();
+    } else if (key == "b") {
+      step_back(key);
     } else if (const int n = overlay_number(key)) {
       bool& flag = overlay_flag(overlays_, n);
       flag = !flag;
@@ -306,6 +388,7 @@ class Play {
       caught_seen_ = true;
       if (mode == "manual") {
         ++catches_;
+        catch_counted_ = true;
         catch_seconds_ = (*episode_->world().caught_at() - manual_since_) * scene_.dt;
       }
     }
@@ -363,6 +446,7 @@ class Play {
   // keys pressed meanwhile are gathered (they apply from the next tick, after this one is drawn).
   void on_frame(const cv::Mat& frame, int, int, bool) {
     if (quit_) return;  // showing it again would reopen a window the user closed
+    if (rewinding_) return;  // ticks drawn again after a step back are not played again
     window_->show(frame);
     const auto period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(scene_.dt / sub_frames(scene_.dt)));
@@ -386,6 +470,7 @@ class Play {
     const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
     const bool was_paused = paused_;
     const int was = episodes_;
+    const int was_rewinds = rewinds_;
     redraw_ = true;
     do {
       if (redraw_ && !quit_) {
@@ -394,7 +479,8 @@ class Play {
       }
       gather_until(std::min(end, Clock::now() + std::chrono::milliseconds(30)));
       drain();
-    } while (Clock::now() < end && !quit_ && !stopped() && paused_ == was_paused && episodes_ == was);
+    } while (Clock::now() < end && !quit_ && !stopped() && paused_ == was_paused && episodes_ == was &&
+             rewinds_ == was_rewinds);
     deadline_ = Clock::now();
   }
 
@@ -428,10 +514,13 @@ class Play {
   std::string snapshot_dir_;
   std::unique_ptr<Episode> episode_;
   int episodes_ = 0;  // started so far
+  int rewinds_ = 0;   // step backs so far
+  bool rewinding_ = false;  // the files are given the ticks re-simulated by a step back or branch
   std::unique_ptr<EpisodeFiles> files_;
   bool paused_ = false, manual_ = false, quit_ = false;
   Eigen::Vector4d pending_ = Eigen::Vector4d::Zero();
   bool caught_seen_ = false;
+  bool catch_counted_ = false;  // this episode's catch is one of catches_
   int catches_ = 0;
   int manual_since_ = 0;
   std::optional<double> catch_seconds_;
@@ -466,25 +555,21 @@ std::string snapshot_path(const std::string& dir, std::uint64_t seed, int tick) 
   return path;
 }
 
-int play_command(const PlayOptions& options, std::ostream& out, std::ostream& err) {
-  InterruptGuard guard;
+namespace {
+
+bool known_planner(const std::string& name) {
+  const std::vector<std::string>& names = planner_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The session once the scene and the planner are known good: the rest of the input checked, then
+// played. `who` names the command in messages.
+int play_session(const PlayOptions& options, const Scene& scene, const char* who, std::ostream& out,
+                 std::ostream& err) {
   PlayOptions o = options;
   o.render.hud_height = std::max(o.render.hud_height, kHudNoteHeight);  // room for the score line
-  // ---- bad input: all checked before anything runs or any file is created ---------------------
-  Scene scene;
-  try {
-    scene = load_scene(o.scene);
-  } catch (const SceneError& e) {
-    err << one_line(e.what()) << "\n";
-    return kExitBadInput;
-  }
-  const std::vector<std::string>& names = planner_names();
-  if (std::find(names.begin(), names.end(), o.planner) == names.end()) {
-    err << "balloon play: --planner: unknown planner '" << o.planner << "' (expected one of: " << join(names) << ")\n";
-    return kExitBadInput;
-  }
   if (const auto p = overrides_problem(o.settings)) {
-    err << "balloon play: --set: " << *p << "\n";
+    err << who << ": --set: " << *p << "\n";
     return kExitBadInput;
   }
   KeyScript script;
@@ -498,12 +583,12 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
   }
   if (o.window) {
     if (auto p = display_problem()) {
-      err << "balloon play: --window: " << *p << "\n";
+      err << who << ": --window: " << *p << "\n";
       return kExitBadInput;
     }
   }
   if (auto p = FrameOutputs::check(o.render, o.log, scene.ticks(), o.force)) {
-    err << "balloon play: " << *p << "\n";
+    err << who << ": " << *p << "\n";
     return kExitBadInput;
   }
 
@@ -511,13 +596,103 @@ int play_command(const PlayOptions& options, std::ostream& out, std::ostream& er
   try {
     Play play(o, scene, script, out, err);
     return play.run();
+  } catch (const ReproductionError& e) {
+    // Thrown before any file is opened.
+    err << one_line(e.what()) << "\n";
+    return kExitBadInput;
   } catch (const std::invalid_argument& e) {
-    err << "balloon play: " << one_line(e.what()) << "\n";
+    err << who << ": " << one_line(e.what()) << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {
-    err << "balloon play: " << one_line(e.what()) << "\n";
+    err << who << ": " << one_line(e.what()) << "\n";
     return kExitFailure;
   }
+}
+
+}  // namespace
+
+int play_command(const PlayOptions& options, std::ostream& out, std::ostream& err) {
+  InterruptGuard guard;
+  // ---- bad input: all checked before anything runs or any file is created ---------------------
+  Scene scene;
+  try {
+    scene = load_scene(options.scene);
+  } catch (const SceneError& e) {
+    err << one_line(e.what()) << "\n";
+    return kExitBadInput;
+  }
+  if (!known_planner(options.planner)) {
+    err << "balloon play: --planner: unknown planner '" << options.planner << "' (expected one of: "
+        << join(planner_names()) << ")\n";
+    return kExitBadInput;
+  }
+  return play_session(options, scene, "balloon play", out, err);
+}
+
+int branch_command(const ReplayOptions& r, std::ostream& out, std::ostream& err) {
+  InterruptGuard guard;
+  const char* who = "balloon replay";
+  Recording rec;
+  try {
+    rec = read_log(r.log);
+  } catch (const LogError& e) {
+    err << one_line(e.what()) << "\n";
+    return kExitBadInput;
+  }
+  const int k = *r.from;
+  const int T = rec.header.scene.ticks();
+  const int last = rec.records.back().tick;
+  if (k < 0 || k > T) {
+    err << who << ": --from: " << k << " is not a tick of the episode (expected 0 to " << T << ")\n";
+    return kExitBadInput;
+  }
+  if (k > last) {
+    err << who << ": --from: " << k << " is beyond the log's last tick " << last << " (it stopped there; expected 0 to "
+        << last << ")\n";
+    return kExitBadInput;
+  }
+  if (r.planner.empty() && r.keys.empty()) {
+    err << who << ": --from needs --planner NAME and/or --keys SCRIPT (who takes over at tick " << k << ")\n";
+    return kExitBadInput;
+  }
+  if (!r.planner.empty() && !known_planner(r.planner)) {
+    err << who << ": --planner: unknown planner '" << r.planner << "' (expected one of: " << join(planner_names())
+        << ")\n";
+    return kExitBadInput;
+  }
+  PlayOptions o;
+  // Without --planner, the planner that ran the tick before K goes on.
+  o.planner = !r.planner.empty() ? r.planner
+              : k == 0           ? rec.header.planner
+                                 : rec.records[static_cast<std::size_t>(k - 1)].planner;
+  if (!known_planner(o.planner)) {
+    err << r.log << ": planner '" << o.planner << "' of the log is not one of " << join(planner_names())
+        << " (give --planner)\n";
+    return kExitBadInput;
+  }
+  if (const auto p = overrides_from_json(rec.header.planner_settings_json, o.settings)) {
+    err << r.log << ":1: planner.settings: " << *p << "\n";
+    return kExitBadInput;
+  }
+  if (!r.branch_log.empty() && same_output({r.branch_log, r.log})) {
+    err << who << ": --log: " << r.branch_log << " is the log being re-simulated (give the branch another name)\n";
+    return kExitBadInput;
+  }
+  if (auto p = same_output({r.render.video, r.branch_log, r.log})) {
+    err << who << ": " << *p << "\n";
+    return kExitBadInput;
+  }
+  o.seed = rec.header.seed;
+  o.keys = r.keys;
+  o.log = r.branch_log;
+  o.particles = rec.header.particles;  // its lines before K are the log's
+  o.quiet = r.quiet;
+  o.force = r.force;
+  o.render = r.render;
+  o.branch = &rec;
+  o.branch_log = r.log;
+  o.branch_tick = k;
+  return play_session(o, rec.header.scene, who, out, err);
 }
 
 }  // namespace bc

@@ -245,7 +245,7 @@ void check_drive(const In& in, const RobotParams& robot) {
 RecordingHeader read_header(const In& in, const std::string& file, int line) {
   in.keys({"type", "format", "version", "command", "scene", "scene_yaml", "planner", "seed", "dt", "ticks",
            "phi_told", "phi_true", "particles"},
-          {"drive"});
+          {"drive", "branch"});
   const int format = static_cast<int>(in.at("format").integer(0, std::numeric_limits<int>::max()));
   if (format != kRecordingFormat) {
     in.fail("format", "unsupported format " + std::to_string(format) + " (expected " +
@@ -277,6 +277,11 @@ RecordingHeader read_header(const In& in, const std::string& file, int line) {
   h.phi_true = in.at("phi_true").number_or_nan();
   h.particles = in.at("particles").boolean();
   check_drive(in, h.scene.robot);
+  if (in.has("branch")) {
+    const In b = object(in, "branch", {"log", "tick"});
+    h.branch_log = b.at("log").text();
+    h.branch_tick = static_cast<int>(b.at("tick").integer(0, ticks));
+  }
   return h;
 }
 
@@ -421,6 +426,7 @@ std::string header_line(const RecordingHeader& h) {
          {"phi_true", json_number(h.phi_true)},
          {"particles", h.particles}};
   if (h.scene.robot.drive == Drive::kDifferential) j["drive"] = kDifferentialWord;
+  if (h.branch_log) j["branch"] = Json{{"log", *h.branch_log}, {"tick", h.branch_tick}};
   return dump(j);
 }
 
@@ -537,6 +543,7 @@ Recording parse_log(const std::string& text, const std::string& file) {
         }
         if (r.tick > rec.header.scene.ticks()) in.fail("tick", "beyond the scene's " + std::to_string(rec.header.scene.ticks()) + " ticks");
         rec.records.push_back(std::move(r));
+        rec.record_lines.push_back(line_no);
       } else if (type == "event") {
         rec.key_events.push_back(read_event(in, static_cast<int>(rec.records.size())));
         rec.events.push_back(dump(j));

@@ -24,7 +24,7 @@ const char* program_version();
 
 struct RecordingHeader {
   std::string version = program_version();  // of the program that wrote the log
-  std::string command = "run";               // run | play
+  std::string command = "run";               // run | play | replay (a branch)
   Scene scene;                               // fully resolved; written as JSON and as YAML text
   std::string planner;                       // the planner at tick 0
   std::string planner_settings_json = "{}";  // the planner's settings as a JSON object
@@ -32,6 +32,10 @@ struct RecordingHeader {
   double phi_told = 0.0;                     // what the robot was told (constant for an episode)
   double phi_true = 0.0;
   bool particles = false;                    // whether tick lines carry `particles`
+  // A what-if branch (`balloon replay LOG --from K`): the log it branched from, as given, and K.
+  // Its lines before tick K are that log's, timing aside; from K on another planner or a script drives.
+  std::optional<std::string> branch_log;
+  int branch_tick = 0;
 };
 
 // A key `balloon play` took (docs/keys.md): one event line each, just before the tick line of the
@@ -49,6 +53,7 @@ struct Recording {
   EpisodeSummary summary;
   std::vector<std::string> events;  // `"type":"event"` lines, as their JSON text (play's keys)
   std::vector<KeyEvent> key_events; // the same lines, read
+  std::vector<int> record_lines;    // the 1-based line of each record, for messages
 };
 
 // A malformed log: `FILE:LINE: field: what is wrong`. The reader throws nothing else.

@@ -42,7 +42,7 @@ TEST(KeyScript, EveryKeyOfTheMapIsAcceptedAndTheLargestCountToo) {
     ASSERT_EQ(s.entries.size(), 1u) << k.name;
     EXPECT_EQ(s.entries[0].count, 10'000'000) << k.name;
   }
-  EXPECT_EQ(key_map().size(), 21u);  // space n p m, 4 arrows, a d w s, 1-6, r c q
+  EXPECT_EQ(key_map().size(), 22u);  // space n p m, 4 arrows, a d w s, 1-6, b r c q
 }
 
 struct BadCase {
