@@ -72,6 +72,7 @@ const std::vector<KeyInfo>& key_map() {
       {"b", "back 10 ticks: the episode re-simulated from its start to there, then go on (what if...?)"},
       {"r", "restart with the next seed"},
       {"c", "save a PNG snapshot (in any mode)"},
+      {"h", "help: this list over the window on / off"},
       {"q", "quit"},
   };
   return keys;
@@ -98,6 +99,14 @@ std::string key_help() {
     out += buf;
   }
   return out;
+}
+
+std::vector<std::string> key_help_lines() {
+  std::vector<std::string> lines{"keys (h: hide this help)"};
+  const std::string help = key_help();
+  Lines text(help);
+  for (std::string l; text.next(l);) lines.push_back(l);
+  return lines;
 }
 
 std::optional<Eigen::Vector4d> motion_command(const std::string& key, const RobotParams& robot) {

@@ -20,8 +20,10 @@ const std::vector<KeyInfo>& key_map();
 bool is_key_name(const std::string& name);
 // "space, left, right, ..." for messages.
 std::string key_names();
-// The key map as aligned lines ("  space   pause / resume\n..."), for --help.
+// The key map as aligned lines ("  space   pause / resume\n..."), for --help and play's help overlay.
 std::string key_help();
+// play's help overlay (`h`): a title line, then the lines of key_help().
+std::vector<std::string> key_help_lines();
 
 // The command of a motion key in manual mode: one axis at its limit, the others zero. Arrows: a
 // holonomic base's x and y accelerations (+-max_base_accel); a differential base's forward

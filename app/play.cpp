@@ -131,7 +131,10 @@ class Play {
     } else {
       start_episode(std::nullopt);
     }
-    if (o_.window) window_ = open_window("balloon play: " + scene_.name);
+    if (o_.window) {
+      window_ = open_window("balloon play: " + scene_.name);
+      if (help_) window_->set_help(key_help_lines());
+    }
     std::size_t next = 0;  // the script entry being taken
     int left = script_.entries.empty() ? 0 : script_.entries.front().count;
     auto take = [&] {
@@ -333,6 +336,10 @@ class Play {
       snapshot();
     } else if (key == "b") {
       step_back(key);
+    } else if (key == "h") {
+      help_ = !help_;
+      if (window_) window_->set_help(help_ ? key_help_lines() : std::vector<std::string>{});
+      event(key, help_ ? "help on" : "help off");
     } else if (const int n = overlay_number(key)) {
       bool& flag = overlay_flag(overlays_, n);
       flag = !flag;
@@ -518,6 +525,7 @@ class Play {
   bool rewinding_ = false;  // the files are given the ticks re-simulated by a step back or branch
   std::unique_ptr<EpisodeFiles> files_;
   bool paused_ = false, manual_ = false, quit_ = false;
+  bool help_ = false;  // the help overlay on (drawn by the window only)
   Eigen::Vector4d pending_ = Eigen::Vector4d::Zero();
   bool caught_seen_ = false;
   bool catch_counted_ = false;  // this episode's catch is one of catches_

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace cv {
 class Mat;
@@ -32,6 +33,9 @@ class Window {
   virtual int wait_key(int ms) = 0;
   // Whether the user closed the window.
   virtual bool closed() const = 0;
+  // Text drawn over every frame shown from now on (play's help, `h`); empty: none. Shown at the next
+  // show().
+  virtual void set_help(const std::vector<std::string>& lines) = 0;
 };
 
 // Opens the window through the drawing module (call only when display_problem() is empty).

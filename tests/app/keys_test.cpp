@@ -42,7 +42,7 @@ TEST(KeyScript, EveryKeyOfTheMapIsAcceptedAndTheLargestCountToo) {
     ASSERT_EQ(s.entries.size(), 1u) << k.name;
     EXPECT_EQ(s.entries[0].count, 10'000'000) << k.name;
   }
-  EXPECT_EQ(key_map().size(), 22u);  // space n p m, 4 arrows, a d w s, 1-6, b r c q
+  EXPECT_EQ(key_map().size(), 23u);  // space n p m, 4 arrows, a d w s, 1-6, b r c h q
 }
 
 struct BadCase {
@@ -68,7 +68,7 @@ TEST(KeyScript, MalformedEntriesNameTheirFileLineAndColumn) {
       {"   left x2 x3\n", 1, 12, "unexpected 'x3'"},
       {"Q\n", 1, 1, "key names are lower case: 'q'"},
       {"7\n", 1, 1, "unknown key '7'"},
-      {"space\n\tb x2\n", 2, 2, "unknown key 'b'"},
+      {"space\n\tz x2\n", 2, 2, "unknown key 'z'"},
       {"p\xff\n", 1, 1, "unknown key 'p\\xff'"},
   };
   for (const BadCase& c : cases) {
