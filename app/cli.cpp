@@ -116,7 +116,7 @@ int run_cli(int argc, char** argv) {
   run_flags.add(run, ro.render);
 
   // balloon replay LOG
-  CLI::App* replay = app.add_subcommand("replay", "Re-render a log into a video and/or PNGs, frame-identical to its run");
+  CLI::App* replay = app.add_subcommand("replay", "Re-render a log into a video and/or PNGs, frame-identical to its run; with --from K, a what-if branch from tick K");
   ReplayOptions po;
   RenderFlags replay_flags;
   replay->add_option("LOG", po.log, "Log written by `balloon run --log`")->required()->type_name("LOG.jsonl");
@@ -129,7 +129,7 @@ int run_cli(int argc, char** argv) {
                          "What-if branch: re-simulate the log to tick K (checking every tick against it), then let "
                          "--planner and/or --keys go on from K")
           ->type_name("K");
-  replay->add_option("--planner", po.planner, "With --from: the planner from tick K on (default: the log's at K)")
+  replay->add_option("--planner", po.planner, "With --from: the planner from tick K on (default: the one that ran tick K-1)")
       ->type_name("NAME");
   replay->add_option("--keys", po.keys, "With --from: a keyboard script played from tick K on (docs/keys.md)")
       ->type_name("SCRIPT");
