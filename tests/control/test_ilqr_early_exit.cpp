@@ -31,7 +31,7 @@ class CountingZero final : public CostTerm<HolonomicArm> {
   bool claims_;
 };
 
-struct Run {
+struct SolveRun {
   std::vector<Vec4> controls;
   std::vector<double> history;
   long evaluations = 0;
@@ -39,7 +39,7 @@ struct Run {
 
 // The planners' kind of solve: obstacles between the robot and the goal, the balloon's path to keep
 // clear of, a multi-start (its cold guesses take short steps) and warm-started ticks after it.
-Run solve(bool claims_nonnegative) {
+SolveRun solve(bool claims_nonnegative) {
   const RobotParams params;
   const HolonomicArm robot(params, 0.1);
   std::vector<Rect> obstacles;
@@ -60,7 +60,7 @@ Run solve(bool claims_nonnegative) {
   settings.max_iterations = 5;
   Ilqr<HolonomicArm> solver(problem, settings, 80);
 
-  Run run;
+  SolveRun run;
   Vec8 x = robot_start_state(params);
   const Vec2 goal(4.6, 3.1);
   cost.goal().set_goal(goal);
@@ -88,8 +88,8 @@ Run solve(bool claims_nonnegative) {
 }
 
 TEST(IlqrEarlyExit, SameBitsAsFullRolloutsWithFewerNodeEvaluations) {
-  const Run early = solve(true);
-  const Run full = solve(false);
+  const SolveRun early = solve(true);
+  const SolveRun full = solve(false);
   ASSERT_EQ(early.controls.size(), full.controls.size());
   ASSERT_EQ(early.history.size(), full.history.size());
   for (std::size_t i = 0; i < full.controls.size(); ++i) {
