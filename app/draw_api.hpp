@@ -78,7 +78,7 @@ const DrawApi& draw_api();
 const DrawApi& draw_library();
 
 // Raised when what crosses the door changes meaning (app/draw_fingerprint.hpp).
-constexpr int kDrawApiVersion = 1;
+constexpr int kDrawApiVersion = 2;
 
 }  // namespace bc
 

@@ -304,7 +304,7 @@ void read_observation(const In& in, TickRecord& r) {
 TickRecord read_tick(const In& in, const RecordingHeader& h) {
   in.keys({"type", "tick", "t", "planner", "mode", "balloon", "observation", "estimate", "cov", "goal", "plan",
            "robot", "control", "ee", "distance", "caught", "contacts", "tick_ms"},
-          {"particles", "faults", "observation_lost"});
+          {"particles", "faults", "observation_lost", "p_catch"});
   TickRecord r;
   r.tick = static_cast<int>(in.at("tick").integer(0, kMaxTicks));
   r.t = in.at("t").number_or_nan();
@@ -323,6 +323,14 @@ TickRecord read_tick(const In& in, const RecordingHeader& h) {
     for (int i = 0; i < 4; ++i) r.cov.row(i) = read_vector<4>(cov.item(static_cast<std::size_t>(i))).transpose();
   }
   r.goal = read_vector<2>(in.at("goal"));
+  // Optional: logs written before the predictor existed lack it; null for a planner without one.
+  if (in.has("p_catch")) {
+    if (const In p = in.at("p_catch"); !p.is_null()) {
+      const double v = p.number();
+      if (!(v >= 0.0 && v <= 1.0)) in.fail("p_catch", number_text(v) + " (expected a probability in [0, 1], or null)");
+      r.p_catch = v;
+    }
+  }
   if (in.has("particles")) {
     if (!h.particles) in.fail("particles", "present although the header says particles: false");
     r.particles = read_points(in.at("particles"));
@@ -448,6 +456,7 @@ std::string tick_line(const TickRecord& r, bool particles) {
     j["cov"] = nullptr;
   }
   j["goal"] = vec(r.goal);
+  j["p_catch"] = r.p_catch ? json_number(*r.p_catch) : Json(nullptr);
   if (particles) j["particles"] = points(r.particles);
   j["plan"] = points(r.ee_path);
   j["robot"] = vec(r.robot);

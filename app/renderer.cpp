@@ -250,6 +250,8 @@ void Renderer::draw_hud(const FrameInput& in, const TickRecord& r, double t, cv:
        x, 20);
   std::string line2 = format("d %.3f m   phi told %+.3f  true %+.3f   tick compute %.2f ms", r.distance, r.phi_told,
                              r.phi_true, r.tick_ms);
+  // The planner's own forecast of a catch at T, for the planners that make one (ekf-pf).
+  if (r.p_catch) line2 += format("   p(catch) %.2f", *r.p_catch);
   if (r.observation_lost != ObservationLoss::kNone) {
     line2 += std::string("   no observation (") + observation_loss_name(r.observation_lost) + ")";
   }

@@ -108,6 +108,17 @@ std::string markdown(const EvalResult& r) {
   }
   os << "\nε: the end effector's distance to the balloon at the final tick; reached: ever within the catch "
         "radius; NEES: the EKF's mean normalised estimation error squared (4 for a consistent filter).\n";
+  const auto cal = planner_calibration(r);
+  if (!cal.empty()) {
+    os << "\nCalibration of p_catch, the planner's forecast of a catch, against success at T (ECE over "
+       << kCalibrationBins << " equal-width bins; constant: the Brier score of forecasting the success rate):\n\n";
+    os << "| planner | at tick | n | Brier | constant | ECE |\n|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& c : cal)
+      for (std::size_t k = 0; k < c.at.size(); ++k)
+        os << "| " << markdown_escaped(c.planner) << " | " << kCalibrationTickNames[k] << " = " << c.ticks[k] << " | "
+           << c.at[k].n << " | " << cell("%.4f", c.at[k].brier) << " | " << cell("%.4f", c.at[k].brier_constant) << " | "
+           << cell("%.3f", c.at[k].ece) << " |\n";
+  }
   return os.str();
 }
 
@@ -128,6 +139,11 @@ std::string latex(const EvalResult& r) {
     os << "% McNemar, " << latex_escaped(m.a) << " vs " << latex_escaped(m.b) << ": " << m.a_only << " only "
        << latex_escaped(m.a) << ", " << m.b_only << " only " << latex_escaped(m.b) << ", p = " << p_value_text(m.p_value)
        << "\n";
+  for (const auto& c : planner_calibration(r))
+    for (std::size_t k = 0; k < c.at.size(); ++k)
+      os << "% p_catch of " << latex_escaped(c.planner) << " at tick " << kCalibrationTickNames[k] << " = " << c.ticks[k]
+         << ": Brier " << cell("%.4f", c.at[k].brier) << " (constant " << cell("%.4f", c.at[k].brier_constant)
+         << "), ECE " << cell("%.3f", c.at[k].ece) << ", n = " << c.at[k].n << "\n";
   return os.str();
 }
 

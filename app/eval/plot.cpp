@@ -86,10 +86,63 @@ std::string metres(double v, double floor) {
   return fmt("%.3g", v) + " m";
 }
 
+// Below the figure, when some planner forecast p_catch: its reliability diagram at each calibration
+// tick (observed catch rate per bin of p_catch against the bin's mean forecast; the diagonal is a
+// calibrated forecast), with the Brier score, the constant forecast's and the ECE.
+constexpr int kReliabilityHeight = 400;
+
+void draw_reliability(cv::Mat& img, const EvalResult& r, const std::vector<PlannerCalibration>& cal, int y0) {
+  const int width = img.cols;
+  text(img, "Calibration of p_catch: observed catch rate per bin of the forecast (10 bins; dot area ~ trials)",
+       {width / 2, y0 + 25}, 0.55, kBlack, Align::kCentre, 1);
+  const int panels = kCalibrationTicks;
+  const int side = std::min(260, (width - 60) / panels - 110);
+  const int top = y0 + 55, bottom = top + side;
+  for (int k = 0; k < panels; ++k) {
+    const int x0 = 30 + k * ((width - 60) / panels) + 60, x1 = x0 + side;
+    auto px = [&](double v) { return x0 + static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * side)); };
+    auto py = [&](double v) { return bottom - static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * side)); };
+    for (int g = 0; g <= 10; g += 2) {
+      cv::line(img, {px(g / 10.0), top}, {px(g / 10.0), bottom}, kGrid, 1);
+      cv::line(img, {x0, py(g / 10.0)}, {x1, py(g / 10.0)}, kGrid, 1);
+      text(img, fmt("%g", g / 10.0), {px(g / 10.0), bottom + 16}, 0.38, kBlack, Align::kCentre);
+      text(img, fmt("%g", g / 10.0), {x0 - 5, py(g / 10.0) + 4}, 0.38, kBlack, Align::kRight);
+    }
+    cv::rectangle(img, {x0, top}, {x1, bottom}, kGrey, 1);
+    dashed_line(img, {x0, bottom}, {x1, top}, kGrey, 1, 6);
+    const int tick = cal.front().ticks[static_cast<std::size_t>(k)];
+    const std::string name = kCalibrationTickNames[static_cast<std::size_t>(k)];
+    text(img, name == std::to_string(tick) ? "at tick " + name : "at " + name + " = tick " + std::to_string(tick),
+         {(x0 + x1) / 2, top - 8}, 0.5, kBlack, Align::kCentre, 1);
+    text(img, "p_catch", {(x0 + x1) / 2, bottom + 34}, 0.42, kGrey, Align::kCentre);
+    vertical_text(img, "catch rate", {x0 - 42, (top + bottom) / 2}, 0.42, kGrey);
+    int line_y = bottom + 54;
+    for (std::size_t p = 0; p < cal.size(); ++p) {
+      const Calibration& a = cal[p].at[static_cast<std::size_t>(k)];
+      const cv::Scalar c = planner_colour(cal[p].planner, static_cast<std::size_t>(planner_index(r.planners, cal[p].planner)));
+      std::vector<cv::Point> pts;
+      for (const auto& b : a.bins) {
+        if (b.n == 0) continue;
+        const cv::Point at(px(b.p_mean), py(b.success_rate));
+        pts.push_back(at);
+        const int radius = std::max(2, static_cast<int>(std::lround(9.0 * std::sqrt(static_cast<double>(b.n) / std::max(a.n, 1)))));
+        cv::circle(img, at, radius, c, cv::FILLED, cv::LINE_AA);
+      }
+      if (pts.size() > 1) cv::polylines(img, pts, false, c, 1, cv::LINE_AA);
+      text(img, cal[p].planner + ": Brier " + fmt("%.4f", a.brier) + " (constant " + fmt("%.4f", a.brier_constant) +
+                    "), ECE " + fmt("%.3f", a.ece),
+           {(x0 + x1) / 2, line_y}, 0.4, c, Align::kCentre, 1);
+      line_y += 18;
+    }
+  }
+}
+
 }  // namespace
 
 cv::Mat render_plot(const EvalResult& r, int width, int height) {
-  cv::Mat img(height, width, CV_8UC3, kWhite);
+  const auto cal = planner_calibration(r);
+  cv::Mat img(height + (cal.empty() ? 0 : kReliabilityHeight), width, CV_8UC3, kWhite);
+  if (!cal.empty()) draw_reliability(img, r, cal, height);
   const auto stats = planner_stats(r);
   const std::size_t P = r.planners.size();
   const int done = r.trials_completed();

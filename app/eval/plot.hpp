@@ -2,7 +2,8 @@
 // The evaluation's figure (OpenCV drawing, no display): left, the distribution of epsilon per planner
 // (one dot per trial, a quartile box, the median) on a log axis with the catch radius marked; right,
 // the success rates with their 95 % Wilson intervals. Titled with the scene and the trial count, so
-// that it reads without the table.
+// that it reads without the table. When a planner forecast p_catch, a strip of 400 px below holds
+// its reliability diagrams at the calibration ticks (the image is then height + 400 px tall).
 #include <string>
 
 #include <opencv2/core.hpp>

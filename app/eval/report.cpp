@@ -76,6 +76,27 @@ std::string table_text(const EvalResult& r) {
       os << line;
     }
   }
+  const auto cal = planner_calibration(r);
+  if (!cal.empty()) {
+    os << "\nCalibration of the planners' p_catch against success at T (ECE over " << kCalibrationBins
+       << " equal-width bins; the constant forecast is the success rate):\n";
+    std::snprintf(line, sizeof line, "  %-*s %-5s %5s %5s  %8s  %8s  %6s  %s\n", static_cast<int>(w), "planner", "at",
+                  "tick", "n", "Brier", "constant", "ECE", "mean p_catch");
+    os << line;
+    for (const auto& c : cal) {
+      for (std::size_t k = 0; k < c.at.size(); ++k) {
+        const Calibration& a = c.at[k];
+        double p_sum = 0.0;
+        for (const auto& b : a.bins)
+          if (b.n > 0) p_sum += b.p_mean * b.n;
+        std::snprintf(line, sizeof line, "  %-*s %-5s %5d %5d  %8s  %8s  %6s  %s\n", static_cast<int>(w),
+                      c.planner.c_str(), kCalibrationTickNames[k], c.ticks[k], a.n, cell("%.4f", a.brier).c_str(),
+                      cell("%.4f", a.brier_constant).c_str(), cell("%.3f", a.ece).c_str(),
+                      a.n > 0 ? cell("%.3f", p_sum / a.n).c_str() : "-");
+        os << line;
+      }
+    }
+  }
   const double eps_rate = episodes_per_second(r);
   os << "\n" << r.detail.size() << " episodes in " << cell("%.1f", r.wall_seconds) << " s";
   if (r.merged_from.empty()) os << " on " << r.jobs << (r.jobs == 1 ? " thread" : " threads");

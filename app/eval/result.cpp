@@ -73,6 +73,32 @@ std::vector<PlannerStats> planner_stats(const EvalResult& r) {
   return out;
 }
 
+const std::array<const char*, kCalibrationTicks> kCalibrationTickNames = {"0", "T/2", "T-10"};
+
+std::array<int, kCalibrationTicks> calibration_ticks(int ticks) {
+  const int last = std::max(ticks - 1, 0);
+  return {0, std::clamp(ticks / 2, 0, last), std::clamp(ticks - 10, 0, last)};
+}
+
+std::vector<PlannerCalibration> planner_calibration(const EvalResult& r) {
+  std::vector<PlannerCalibration> out;
+  for (const auto& p : r.planners) {
+    PlannerCalibration c;
+    c.planner = p;
+    c.ticks = calibration_ticks(r.ticks);
+    bool any = false;
+    for (int k = 0; k < kCalibrationTicks; ++k) {
+      std::vector<std::pair<double, bool>> f;
+      for (const auto& t : r.detail)
+        if (t.planner == p && t.p_catch[static_cast<std::size_t>(k)]) f.emplace_back(*t.p_catch[static_cast<std::size_t>(k)], t.success);
+      any = any || !f.empty();
+      c.at[static_cast<std::size_t>(k)] = calibration(f);
+    }
+    if (any) out.push_back(c);
+  }
+  return out;
+}
+
 McNemarResult mcnemar(const EvalResult& r, const std::string& a, const std::string& b) {
   McNemarResult m;
   m.a = a;

@@ -2,12 +2,14 @@
 // What an evaluation produced (docs/evaluation.md): every episode of a run or of a merge of shards,
 // and the aggregates the table, the JSON, the paper table and the plot print from it. Pure data and
 // pure functions; the runner (runner.hpp) fills a result, result_json.hpp reads and writes it.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "app/eval/stats.hpp"
 #include "engine/world.hpp"
 #include "planning/planners/planner_settings.hpp"
 
@@ -28,6 +30,9 @@ struct TrialResult {
   ContactCounts contacts;            // contacts that began, per pair type
   std::optional<double> nees_mean;   // the EKF's mean NEES against the truth; empty without a filter
   int observations_rejected = 0;
+  // The planner's p_catch at the calibration ticks (calibration_ticks: 0, T/2, T-10); empty for a
+  // planner without a predictor. Kept per trial so that merged shards calibrate as the whole run.
+  std::array<std::optional<double>, 3> p_catch;
   // Timing: wall clock, not reproducible.
   double tick_ms_median = 0.0;       // median over the episode's ticks of plan() time, ms
   double tick_ms_p99 = 0.0;          // 99th percentile of the same, ms
@@ -53,6 +58,19 @@ struct PlannerStats {
   double tick_ms_median = 0.0;       // median over episodes of the episode's median tick time, ms
   double tick_ms_p99 = 0.0;          // 99th percentile over episodes of the episode's p99 tick time, ms
   double episodes_per_second = 0.0;  // 1000 / mean episode_ms: one thread's rate
+};
+
+// The ticks at which an evaluation scores p_catch against the outcome: 0, T/2 and T-10 (clamped to
+// 0..T-1), and their names in the JSON and the table.
+constexpr int kCalibrationTicks = 3;
+std::array<int, kCalibrationTicks> calibration_ticks(int ticks);
+extern const std::array<const char*, kCalibrationTicks> kCalibrationTickNames;  // "0", "T/2", "T-10"
+
+// The calibration of one planner's p_catch at each calibration tick (against success at T).
+struct PlannerCalibration {
+  std::string planner;
+  std::array<int, kCalibrationTicks> ticks{};
+  std::array<Calibration, kCalibrationTicks> at;
 };
 
 // McNemar's exact test on success between planners a and b over the trials both ran.
@@ -95,6 +113,8 @@ int planner_index(const std::vector<std::string>& planners, const std::string& n
 PlannerStats aggregate(const std::string& planner, const std::vector<TrialResult>& trials, double dt);
 // Every planner of the result, in its order.
 std::vector<PlannerStats> planner_stats(const EvalResult& result);
+// The calibration of every planner of the result that gave p_catch in at least one trial, in its order.
+std::vector<PlannerCalibration> planner_calibration(const EvalResult& result);
 // McNemar on each planner vs naive, and ekf-pf vs oracle, for the planners present.
 std::vector<McNemarResult> mcnemar_pairs(const EvalResult& result);
 McNemarResult mcnemar(const EvalResult& result, const std::string& a, const std::string& b);

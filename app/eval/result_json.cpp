@@ -41,6 +41,41 @@ ojson stats_json(const PlannerStats& s) {
                {"episodes_per_second", json_number(s.episodes_per_second)}};
 }
 
+ojson calibration_json(const PlannerCalibration& c) {
+  ojson ticks = ojson::array();
+  for (std::size_t k = 0; k < c.at.size(); ++k) {
+    const Calibration& a = c.at[k];
+    ojson bins = ojson::array();
+    for (std::size_t b = 0; b < a.bins.size(); ++b) {
+      const double lo = static_cast<double>(b) / kCalibrationBins, hi = static_cast<double>(b + 1) / kCalibrationBins;
+      bins.push_back(ojson{{"lo", json_number(lo)},
+                           {"hi", json_number(hi)},
+                           {"n", a.bins[b].n},
+                           {"p_mean", json_number(a.bins[b].p_mean)},
+                           {"success_rate", json_number(a.bins[b].success_rate)}});
+    }
+    ticks.push_back(ojson{{"name", kCalibrationTickNames[k]},
+                          {"tick", c.ticks[k]},
+                          {"n", a.n},
+                          {"success_rate", json_number(a.success_rate)},
+                          {"brier", json_number(a.brier)},
+                          {"brier_constant", json_number(a.brier_constant)},
+                          {"ece", json_number(a.ece)},
+                          {"bins", bins}});
+  }
+  return ojson{{"bins", kCalibrationBins}, {"ticks", ticks}};
+}
+
+ojson p_catch_json(const TrialResult& t) {
+  bool any = false;
+  ojson a = ojson::array();
+  for (const auto& p : t.p_catch) {
+    any = any || p.has_value();
+    a.push_back(p ? json_number(*p) : ojson(nullptr));
+  }
+  return any ? a : ojson(nullptr);
+}
+
 // The document's problems are one std::runtime_error line, `SOURCE: field: expected ...`.
 class DocumentErrors final : public JsonErrors {
  public:
@@ -82,6 +117,21 @@ TrialResult read_trial(const In& d, const EvalResult& r) {
   }
   t.nees_mean = d.at("nees_mean").number_or_null();
   t.observations_rejected = count(d.at("observations_rejected"));
+  // Optional: a JSON written before the predictor existed lacks it; null for a planner without one.
+  if (d.has("p_catch")) {
+    const In p = d.at("p_catch");
+    if (!p.is_null()) {
+      if (!p.value().is_array() || p.value().size() != t.p_catch.size())
+        p.wrong_type("a list of " + std::to_string(t.p_catch.size()) + " probabilities (or nulls), or null");
+      for (std::size_t k = 0; k < t.p_catch.size(); ++k) {
+        const In v = p.item(k);
+        if (v.is_null()) continue;
+        const double x = v.number();
+        if (!(x >= 0.0 && x <= 1.0)) v.fail(v.path(), "expected a probability in [0, 1] or null");
+        t.p_catch[k] = x;
+      }
+    }
+  }
   t.tick_ms_median = d.at("tick_ms_median").number_or_null().value_or(kNaN);
   t.tick_ms_p99 = d.at("tick_ms_p99").number_or_null().value_or(kNaN);
   t.episode_ms = d.at("episode_ms").number_or_null().value_or(kNaN);
@@ -116,6 +166,9 @@ std::string to_json_text(const EvalResult& r) {
     mc.push_back(ojson{{"a", m.a}, {"b", m.b}, {"a_only", m.a_only}, {"b_only", m.b_only}, {"both", m.both},
                        {"neither", m.neither}, {"p_value", json_number(m.p_value)}});
   j["mcnemar"] = mc;
+  ojson cal = ojson::object();
+  for (const auto& c : planner_calibration(r)) cal[c.planner] = calibration_json(c);
+  j["calibration"] = cal;
   j["episodes"] = r.detail.size();
   j["jobs"] = r.jobs;
   j["wall_seconds"] = json_number(r.wall_seconds);
@@ -132,6 +185,7 @@ std::string to_json_text(const EvalResult& r) {
                            {"collisions", t.contacts.base_collisions()},
                            {"nees_mean", t.nees_mean ? json_number(*t.nees_mean) : ojson(nullptr)},
                            {"observations_rejected", t.observations_rejected},
+                           {"p_catch", p_catch_json(t)},
                            {"tick_ms_median", json_number(t.tick_ms_median)},
                            {"tick_ms_p99", json_number(t.tick_ms_p99)},
                            {"episode_ms", json_number(t.episode_ms)},

@@ -53,6 +53,11 @@ TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std
   r.contacts = s.contacts;
   r.nees_mean = s.nees_mean;
   r.observations_rejected = s.observations_rejected;
+  const auto ticks = calibration_ticks(scene.ticks());
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    const auto i = static_cast<std::size_t>(ticks[k]);
+    if (i < s.p_catch.size() && std::isfinite(s.p_catch[i])) r.p_catch[k] = s.p_catch[i];
+  }
   r.tick_ms_median = s.tick_ms_median;
   r.tick_ms_p99 = s.tick_ms_p99;
   r.episode_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();

@@ -58,3 +58,45 @@ double stddev(const std::vector<double>& v) {
 }
 
 }  // namespace bc::eval
+
+namespace bc::eval {
+
+Calibration calibration(const std::vector<std::pair<double, bool>>& forecasts) {
+  Calibration c;
+  std::array<double, kCalibrationBins> p_sum{}, y_sum{};
+  double sq = 0.0, y_all = 0.0;
+  for (const auto& [p, y] : forecasts) {
+    if (!(p >= 0.0 && p <= 1.0)) continue;
+    const int k = std::min(static_cast<int>(p * kCalibrationBins), kCalibrationBins - 1);
+    const double yy = y ? 1.0 : 0.0;
+    ++c.n;
+    ++c.bins[static_cast<std::size_t>(k)].n;
+    p_sum[static_cast<std::size_t>(k)] += p;
+    y_sum[static_cast<std::size_t>(k)] += yy;
+    sq += (p - yy) * (p - yy);
+    y_all += yy;
+  }
+  if (c.n == 0) {
+    c.success_rate = c.brier = c.brier_constant = c.ece = kNaN;
+    for (auto& b : c.bins) b.p_mean = b.success_rate = kNaN;
+    return c;
+  }
+  const double n = static_cast<double>(c.n);
+  c.success_rate = y_all / n;
+  c.brier = sq / n;
+  c.brier_constant = c.success_rate * (1.0 - c.success_rate);
+  c.ece = 0.0;
+  for (std::size_t k = 0; k < c.bins.size(); ++k) {
+    CalibrationBin& b = c.bins[k];
+    if (b.n == 0) {
+      b.p_mean = b.success_rate = kNaN;
+      continue;
+    }
+    b.p_mean = p_sum[k] / b.n;
+    b.success_rate = y_sum[k] / b.n;
+    c.ece += (b.n / n) * std::abs(b.p_mean - b.success_rate);
+  }
+  return c;
+}
+
+}  // namespace bc::eval

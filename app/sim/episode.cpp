@@ -50,6 +50,7 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
   else
     set_planner(options.planner);
   tick_ms_.reserve(static_cast<std::size_t>(ticks()));
+  p_catch_.reserve(static_cast<std::size_t>(ticks()));
 }
 
 Episode::~Episode() = default;
@@ -138,6 +139,8 @@ const TickRecord& Episode::finish_tick(const Eigen::Vector4d& u, const Belief* b
   record_.goal = b.goal;
   if (options_.keep_particles) record_.particles = b.particles;
   record_.ee_path = b.ee_path;
+  record_.p_catch = b.p_catch;
+  p_catch_.push_back(b.p_catch.value_or(std::numeric_limits<double>::quiet_NaN()));
   record_.control = u;
   record_.tick_ms = ms;
   if (b.observation_rejected) ++rejected_;
@@ -171,6 +174,7 @@ TickRecord Episode::final_record() const {
   r.goal = record_.goal;
   r.particles = record_.particles;
   r.ee_path = record_.ee_path;
+  r.p_catch = record_.p_catch;
   r.mode = record_.mode;
   return r;
 }
@@ -192,6 +196,7 @@ EpisodeSummary Episode::summary() const {
   s.observations_rejected = rejected_;
   s.faults = faults_;
   s.faults.observations_rejected = rejected_;
+  s.p_catch = p_catch_;
   return s;
 }
 

@@ -105,6 +105,7 @@ class Episode {
   ObservationLoss lost_ = ObservationLoss::kNone;  // why input_ has no observation, if it has none
   TickRecord record_;
   std::vector<double> tick_ms_;
+  std::vector<double> p_catch_;  // per tick, NaN where the planner gave none
   double nees_sum_ = 0.0;
   int nees_count_ = 0;
   int rejected_ = 0;

@@ -42,6 +42,7 @@ struct TickRecord {
   Vec2 goal = Vec2::Zero();        // the goal planned for at T
   std::vector<Vec2> particles;     // predicted final positions (logged only when asked)
   std::vector<Vec2> ee_path;       // planned end-effector path
+  std::optional<double> p_catch;   // the planner's predicted probability of a catch at T; none without a predictor
   RobotState robot = RobotState::Zero(HolonomicArm::kStates);  // x(t): 8 entries, or 9 for a differential base
   Eigen::Vector4d control = Eigen::Vector4d::Zero();  // u(t) applied from this state
   Vec2 ee = Vec2::Zero();          // FK_E(x(t))
@@ -68,6 +69,9 @@ struct EpisodeSummary {
   std::optional<double> nees_mean; // average NEES of the filter against the truth, if it has one
   int observations_rejected = 0;
   FaultCounts faults;              // faults.observations_rejected == observations_rejected
+  // The planner's p_catch at each tick 0..ticks-1, NaN where it gave none (not in the log's summary
+  // line: the tick lines carry it; the evaluation keeps the ticks of its calibration).
+  std::vector<double> p_catch;
   bool interrupted = false;        // stopped early by SIGINT / SIGTERM
 };
 

@@ -90,9 +90,11 @@ typename GoalReacher<Robot>::Control GoalReacher<Robot>::act(int tick, const Sta
     // Keep the previous plan (already shifted); with none, brake.
     ++failures_;
     if (plan_.empty()) brake_plan(robot_, x, horizon, plan_);
+    final_state_ = x;
   } else {
     plan_.assign(solver_->controls().begin(), solver_->controls().end());
     const std::vector<State>& states = solver_->states();
+    final_state_ = states.back();
     for (std::size_t t = 1; t < states.size(); ++t) belief.ee_path.push_back(robot_.end_effector(states[t]));
   }
   belief.goal = goal;

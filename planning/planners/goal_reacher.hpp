@@ -66,6 +66,10 @@ class GoalReacher {
               const std::vector<Vec2>* balloon_path = nullptr);
 
   const Robot& robot() const { return robot_; }
+  const GoalReacherSettings& settings() const { return settings_; }
+  // The state the last act() plans to reach at T (its plan's last state; the state it was given
+  // when the solve failed, whose kept plan it does not roll out).
+  const State& planned_final_state() const { return final_state_; }
   int failures() const { return failures_; }
 
  private:
@@ -79,6 +83,7 @@ class GoalReacher {
   std::unique_ptr<Problem<Robot>> problem_;
   std::unique_ptr<Ilqr<Robot>> solver_;
   std::vector<Control> plan_;  // the last accepted controls, from the tick they were planned at
+  State final_state_ = State::Zero();
   int failures_ = 0;
 };
 

@@ -59,6 +59,10 @@ struct Belief {
                                   // the previous plan, shifted, was kept (with none, a braking one)
   bool fallback = false;          // the command was not finite: replaced by a braking one
   double plan_cost = 0.0;
+  // The predicted probability that the episode ends in a catch (d(T) <= catch_radius), from the
+  // predictor's particles at T against the planned end effector at T (catch_probability.hpp);
+  // none for a planner without a predictor.
+  std::optional<double> p_catch;
 
   // Empties it for the next tick, keeping the vectors' storage (a tick allocates nothing for them).
   void clear();

@@ -78,6 +78,12 @@ std::vector<PlannerParameter> make_table() {
        1e-6, 1e3, BC_REAL_FIELD(filter.initial_velocity_std)},
       {"filter.augment_phi", "1: the filter also estimates phi; 0: it keeps the told phi (ekf, ekf-pf)", true, 0, 1,
        BC_INT_FIELD(filter.augment_phi)},
+      {"catch.follow_time",
+       "s, time constant of the share of a predicted offset still missed at T, in p_catch (ekf-pf; no effect on the commands)",
+       false, 1e-6, 1e6, BC_REAL_FIELD(catch_probability.follow_time)},
+      {"catch.miss_scale",
+       "the terminal miss in p_catch, in observation noises at the planned arm extension at T (ekf-pf; no effect on the commands)",
+       false, 0, 1e6, BC_REAL_FIELD(catch_probability.miss_scale)},
   };
 }
 

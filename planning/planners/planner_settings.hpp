@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "planning/estimation/catch_probability.hpp"
 #include "planning/estimation/ekf.hpp"
 #include "planning/planners/goal_reacher.hpp"
 
@@ -18,6 +19,8 @@ struct PlannerSettings {
   // The filter (ekf, ekf-pf). Its turbulence, observation noise and phi noise are the scene's,
   // set when an episode starts; the rest is taken from here.
   EkfSettings filter;
+  // The forecast of a catch at T (ekf-pf's p_catch); it does not change the commands.
+  CatchProbabilitySettings catch_probability;
 };
 
 // One setting: a number, range-checked, read and written through the two functions.

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "planning/control/reach_guess.hpp"
+#include "planning/estimation/catch_probability.hpp"
 #include "planning/estimation/ekf.hpp"
 #include "planning/estimation/goal_predictor.hpp"
 #include "planning/planners/fault_injection.hpp"
@@ -177,8 +178,13 @@ class FilteringPlanner : public ArmPlanner<Robot> {
       belief.cov = ekf_.Sigma();
       goal = choose_goal(in.tick, belief, avoid);
     }
-    return this->reacher_.act(in.tick, in.robot, this->solver_goal(goal), belief, avoid);
+    const Control u = this->reacher_.act(in.tick, in.robot, this->solver_goal(goal), belief, avoid);
+    if (ekf_.initialized()) after_plan(in, belief);
+    return u;
   }
+
+  // Fills what the belief says of the plan just made (ekf-pf: p_catch).
+  virtual void after_plan(const PlannerInput<Robot>&, Belief&) {}
 
   virtual void reset_goal() {}
   // The goal from the filter's belief (belief holds the estimate and covariance); `avoid` may be set
@@ -204,7 +210,8 @@ class EkfPlanner final : public FilteringPlanner<Robot> {
 template <class Robot>
 class EkfPfPlanner final : public FilteringPlanner<Robot> {
  public:
-  explicit EkfPfPlanner(const PlannerSettings& s) : FilteringPlanner<Robot>(s), particles_(s.particles) {}
+  explicit EkfPfPlanner(const PlannerSettings& s)
+      : FilteringPlanner<Robot>(s), particles_(s.particles), catch_probability_(s.catch_probability) {}
   std::string name() const override { return "ekf-pf"; }
 
  protected:
@@ -232,8 +239,24 @@ class EkfPfPlanner final : public FilteringPlanner<Robot> {
     return g.mean;
   }
 
+  // p_catch: the particles at T against the planned end effector at T (catch_probability.hpp).
+  void after_plan(const PlannerInput<Robot>& in, Belief& belief) override {
+    const PlannerContext& c = this->context_;
+    const Robot& robot = this->reacher_.robot();
+    const auto& x_T = this->reacher_.planned_final_state();
+    const Vec2 ee_T = robot.end_effector(x_T);
+    const double extension = (ee_T - robot.base(x_T)).norm();
+    const double seconds_left = ticks_left(c, in.tick) * c.dt;
+    const ArmCostSettings& cost = this->reacher_.settings().cost;
+    const double reach_bound = cost.w_reach > 0.0 ? cost.reach_max : 0.0;
+    const double sigma_T = catch_probability_.terminal_sigma(c.observation_noise, extension, reach_bound, seconds_left);
+    const double p = catch_probability_(belief.particles, ee_T, c.catch_radius, seconds_left, sigma_T);
+    if (std::isfinite(p)) belief.p_catch = p;
+  }
+
  private:
   int particles_;
+  CatchProbability catch_probability_;
   std::unique_ptr<ParticleGoalPredictor> predictor_;
   BalloonModel model_;
   std::vector<Vec2> path_;

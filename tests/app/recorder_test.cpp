@@ -68,6 +68,7 @@ std::vector<TickRecord> awkward_records(const Scene& scene, int n) {
     for (int k = 0; k < 4; ++k) r.ee_path.push_back(Vec2(rng.uniform(), rng.uniform()));
     r.phi_told = -1.2345678901234567;
     r.phi_true = -1.0;
+    if (t % 2 == 1) r.p_catch = t == 1 ? 1.0 / 3.0 : rng.uniform();  // none on the even ticks
     out.push_back(r);
   }
   return out;
@@ -154,6 +155,10 @@ TEST(Recorder, RecordsRoundTripBitForBit) {
     ASSERT_EQ(a.ee_path.size(), b.ee_path.size());
     for (std::size_t i = 0; i < a.ee_path.size(); ++i) expect_same_bits(a.ee_path[i], b.ee_path[i], "plan");
     EXPECT_TRUE(same_bits(a.phi_told, b.phi_told));
+    ASSERT_EQ(a.p_catch.has_value(), b.p_catch.has_value());
+    if (a.p_catch) {
+      EXPECT_TRUE(same_bits(*a.p_catch, *b.p_catch));
+    }
   }
   EXPECT_TRUE(std::isnan(back.records[0].observation[1]));
   EXPECT_TRUE(std::signbit(back.records[0].robot[3]));
@@ -167,7 +172,7 @@ TEST(Recorder, TickLinesHaveExactlyTheDocumentedKeys) {
   const auto recs = awkward_records(scene, 2);
   const std::set<std::string> base = {"type", "tick", "t", "planner", "mode", "balloon", "observation",
                                       "estimate", "cov", "goal", "plan", "robot", "control", "ee",
-                                      "distance", "caught", "contacts", "tick_ms", "faults"};
+                                      "distance", "caught", "contacts", "tick_ms", "faults", "p_catch"};
   for (bool particles : {false, true}) {
     const auto j = nlohmann::json::parse(tick_line(recs[1], particles));
     std::set<std::string> keys;
@@ -185,6 +190,7 @@ TEST(Recorder, TickLinesHaveExactlyTheDocumentedKeys) {
   EXPECT_TRUE(j0["estimate"].is_null());
   EXPECT_TRUE(j0["cov"].is_null());
   EXPECT_TRUE(j0["observation"][1].is_null());  // NaN
+  EXPECT_TRUE(j0["p_catch"].is_null());            // no forecast on that tick
 }
 
 // The message of parsing `text`, or "" if it parsed.
@@ -208,6 +214,32 @@ std::string join_lines(const std::vector<std::string>& v) {
   std::string s;
   for (const auto& l : v) s += l + "\n";
   return s;
+}
+
+TEST(Recorder, LogsWithoutPCatchStillReadAndABadOneIsNamed) {
+  test::ScratchDir dir;
+  const Scene scene = paper_scene();
+  const auto recs = awkward_records(scene, 3);
+  const std::string text = write_log(dir / "a.jsonl", header_for(scene, false), recs);
+  std::vector<std::string> lines = lines_of(text);
+  ASSERT_NE(lines[2].find("\"p_catch\":0.3333333333333333,"), std::string::npos) << lines[2];
+  // A log written before the field existed: every tick line without it.
+  std::vector<std::string> old = lines;
+  for (auto& l : old) {
+    auto j = nlohmann::ordered_json::parse(l);
+    j.erase("p_catch");
+    l = j.dump();
+  }
+  const Recording back = parse_log(join_lines(old), "old.jsonl");
+  ASSERT_EQ(back.records.size(), recs.size());
+  for (const auto& r : back.records) EXPECT_FALSE(r.p_catch.has_value());
+  // A forecast that is no probability: the file, the line and the field.
+  std::vector<std::string> bad = lines;
+  const std::string key = "\"p_catch\":";
+  bad[2].replace(bad[2].find(key + "0.3333333333333333"), key.size() + 18, key + "1.25");
+  EXPECT_NE(error_of(join_lines(bad)).find("t.jsonl:3: p_catch: 1.25 (expected a probability in [0, 1], or null)"),
+            std::string::npos)
+      << error_of(join_lines(bad));
 }
 
 TEST(Recorder, MalformedLinesNameTheirFileLineAndField) {

@@ -78,6 +78,7 @@ bool same_outcome(const TrialResult& a, const TrialResult& b) {
   const auto &x = a.contacts, &y = b.contacts;
   return a.trial == b.trial && a.seed == b.seed && a.planner == b.planner && a.eps == b.eps && a.success == b.success &&
          a.caught_at == b.caught_at && a.nees_mean == b.nees_mean && a.observations_rejected == b.observations_rejected &&
+         a.p_catch == b.p_catch &&
          x.base_obstacle == y.base_obstacle && x.base_wall == y.base_wall && x.base_balloon == y.base_balloon &&
          x.link_balloon == y.link_balloon && x.balloon_obstacle == y.balloon_obstacle && x.balloon_wall == y.balloon_wall;
 }
@@ -192,6 +193,18 @@ TEST(Evaluation, ResultsAreTheSameForAnyJobsAndAnySharding) {
   {
     SCOPED_TRACE("3 shards merged vs unsharded");
     expect_same_evaluation(merged, ref);
+    // The calibration is recomputed from the trials' p_catch, which the shards keep: the same
+    // numbers as the unsharded run's, and ekf-pf has one at every calibration tick.
+    const auto a = planner_calibration(merged), b = planner_calibration(ref);
+    ASSERT_EQ(a.size(), 1u);
+    ASSERT_EQ(b.size(), 1u);
+    for (std::size_t k = 0; k < a[0].at.size(); ++k) {
+      EXPECT_EQ(a[0].at[k].n, kTrials);
+      EXPECT_EQ(a[0].at[k].brier, b[0].at[k].brier) << k;
+      EXPECT_EQ(a[0].at[k].ece, b[0].at[k].ece) << k;
+    }
+    const auto j = nlohmann::json::parse(read(merged_path));
+    EXPECT_EQ(j["calibration"], nlohmann::json::parse(to_json_text(ref))["calibration"]);
   }
   {
     // The merged paper table is the unsharded run's, but for the caption's scene file (a scene built
@@ -306,6 +319,58 @@ TEST_F(Formats, JsonHasTheDocumentedKeys) {
   EXPECT_EQ(j["mcnemar"][0]["b"], "naive");
 }
 
+TEST_F(Formats, JsonHasTheCalibrationOfThePlannersThatForecast) {
+  const nlohmann::json j = nlohmann::json::parse(to_json_text(ref()));
+  ASSERT_TRUE(j.contains("calibration"));
+  EXPECT_FALSE(j["calibration"].contains("naive"));  // no predictor
+  const auto& c = j["calibration"]["ekf-pf"];
+  EXPECT_EQ(c["bins"], 10);
+  ASSERT_EQ(c["ticks"].size(), 3u);
+  // small_options()'s 3 s scene: T = 30 ticks, so the ticks 0, T/2 = 15 and T - 10 = 20.
+  const int expected_ticks[] = {0, 15, 20};
+  const char* names[] = {"0", "T/2", "T-10"};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& t = c["ticks"][k];
+    EXPECT_EQ(t["name"], names[k]);
+    EXPECT_EQ(t["tick"], expected_ticks[k]);
+    EXPECT_EQ(t["n"], kFormatTrials);
+    EXPECT_EQ(t["bins"].size(), 10u);
+    // The Brier score, recomputed from the trials' p_catch.
+    double sq = 0.0;
+    for (const auto& d : j["trials_detail"]) {
+      if (d["planner"] != "ekf-pf") continue;
+      const double p = d["p_catch"][k].get<double>();
+      EXPECT_GE(p, 0.0);
+      EXPECT_LE(p, 1.0);
+      sq += std::pow(p - (d["success"].get<bool>() ? 1.0 : 0.0), 2);
+    }
+    EXPECT_NEAR(t["brier"].get<double>(), sq / kFormatTrials, 1e-12);
+  }
+  for (const auto& d : j["trials_detail"]) {
+    if (d["planner"] == "naive") {
+      EXPECT_TRUE(d["p_catch"].is_null());
+    }
+  }
+  // The tables show it.
+  EXPECT_NE(table_text(ref()).find("Calibration of the planners' p_catch"), std::string::npos);
+  EXPECT_NE(paper_table_text(ref(), TableFormat::kMarkdown).find("| ekf-pf | T/2 = 15 | 3 |"), std::string::npos)
+      << paper_table_text(ref(), TableFormat::kMarkdown);
+  // A JSON written before p_catch existed reads, with none; a forecast outside [0, 1] is refused by name.
+  nlohmann::json old = j;
+  for (auto& d : old["trials_detail"]) d.erase("p_catch");
+  const EvalResult back = parse_result(old.dump(), "old.json");
+  for (const auto& t : back.detail) EXPECT_FALSE(t.p_catch[1].has_value());
+  EXPECT_TRUE(planner_calibration(back).empty());
+  nlohmann::json bad = j;
+  bad["trials_detail"][1]["p_catch"][2] = 1.5;
+  try {
+    parse_result(bad.dump(), "bad.json");
+    FAIL() << "no exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("trials_detail[1].p_catch[2]"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(Formats, CsvHasAHeaderAndOneRowPerTrialAndPlanner) {
   const std::string csv = csv_text(ref());
   std::istringstream in(csv);
@@ -344,7 +409,8 @@ TEST_F(Formats, PlotIsAReadablePngOfTheRequestedSize) {
   const cv::Mat img = cv::imread(png);
   ASSERT_FALSE(img.empty());
   EXPECT_EQ(img.cols, 1200);
-  EXPECT_EQ(img.rows, 600);
+  // 600 px, and the reliability diagrams below them since ekf-pf forecast p_catch.
+  EXPECT_EQ(img.rows, 1000);
   // The catch-radius line is the only saturated red: some of it must be there.
   int red = 0;
   for (int y = 0; y < img.rows; ++y)

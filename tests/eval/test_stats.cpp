@@ -172,3 +172,44 @@ TEST(Planners, ListIsCheckedByName) {
 
 }  // namespace
 }  // namespace bc::eval
+
+namespace bc::eval {
+namespace {
+
+// Six forecasts worked by hand:
+//   Brier = (0.05^2 + 0.15^2 + 0.85^2 + 0.05^2 + 0.05^2 + 1^2) / 6 = 1.7525 / 6;
+//   rate 3/6, so the constant forecast's Brier is 0.25;
+//   bins: [0, 0.1) {0.05: miss}: |0.05 - 0| = 0.05; [0.1, 0.2) {0.15 miss, 0.15 catch}: |0.15 - 0.5| =
+//   0.35; [0.9, 1] {0.95, 0.95, 1.0 (the last bin holds 1): 2 catches}: |2.9/3 - 2/3| = 0.3;
+//   ECE = (1 * 0.05 + 2 * 0.35 + 3 * 0.3) / 6 = 1.65 / 6.
+TEST(Calibration, BrierAndEceOfAHandWorkedExample) {
+  const Calibration c = calibration(
+      {{0.05, false}, {0.15, false}, {0.15, true}, {0.95, true}, {0.95, true}, {1.0, false}});
+  EXPECT_EQ(c.n, 6);
+  EXPECT_DOUBLE_EQ(c.success_rate, 0.5);
+  EXPECT_NEAR(c.brier, 1.7525 / 6.0, 1e-15);
+  EXPECT_DOUBLE_EQ(c.brier_constant, 0.25);
+  EXPECT_NEAR(c.ece, 1.65 / 6.0, 1e-15);
+  EXPECT_EQ(c.bins[0].n, 1);
+  EXPECT_EQ(c.bins[1].n, 2);
+  EXPECT_EQ(c.bins[9].n, 3);
+  EXPECT_NEAR(c.bins[9].p_mean, 2.9 / 3.0, 1e-15);
+  EXPECT_NEAR(c.bins[9].success_rate, 2.0 / 3.0, 1e-15);
+  for (int k = 2; k < 9; ++k) EXPECT_EQ(c.bins[static_cast<std::size_t>(k)].n, 0) << k;
+  EXPECT_TRUE(std::isnan(c.bins[5].p_mean));
+}
+
+TEST(Calibration, APerfectForecastScoresZeroAndNoForecastIsUndefined) {
+  const Calibration c = calibration({{1.0, true}, {0.0, false}, {1.0, true}});
+  EXPECT_EQ(c.brier, 0.0);
+  EXPECT_EQ(c.ece, 0.0);
+  EXPECT_NEAR(c.brier_constant, 2.0 / 9.0, 1e-15);
+  // NaN and values outside [0, 1] are not forecasts: nothing is counted.
+  const Calibration none = calibration({{std::nan(""), true}, {1.5, false}, {-0.1, true}});
+  EXPECT_EQ(none.n, 0);
+  EXPECT_TRUE(std::isnan(none.brier));
+  EXPECT_TRUE(std::isnan(none.ece));
+}
+
+}  // namespace
+}  // namespace bc::eval

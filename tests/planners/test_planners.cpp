@@ -85,3 +85,58 @@ TEST(GoalReacher, AllowsEndIterationsOnlyWhenFewTicksAreLeft) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+// p_catch: ekf-pf forecasts a probability every tick, the planners without a predictor none; on the
+// paper scene's deterministic balloon, caught with a sharp last estimate, the last forecast is
+// high. The commands are those of the same episode with the forecast's settings changed (it only
+// observes).
+TEST(CatchForecast, OnlyEkfPfGivesOneEveryTickInTheUnitInterval) {
+  const Scene scene = paper_scene();
+  for (const std::string& name : planner_names()) {
+    EpisodeOptions options;
+    options.planner = name;
+    options.seed = 2;
+    int with = 0, ticks = 0;
+    double last = -1.0;
+    run_episode(scene, options, [&](const TickRecord& r) {
+      if (r.tick >= scene.ticks()) return;
+      ++ticks;
+      if (!r.p_catch) return;
+      ++with;
+      EXPECT_GE(*r.p_catch, 0.0) << name << " tick " << r.tick;
+      EXPECT_LE(*r.p_catch, 1.0) << name << " tick " << r.tick;
+      last = *r.p_catch;
+    });
+    EXPECT_EQ(with, name == "ekf-pf" ? ticks : 0) << name;
+    if (name == "ekf-pf") {
+      EXPECT_GT(last, 0.9);
+    }
+  }
+}
+
+TEST(CatchForecast, ItsSettingsDoNotChangeTheCommands) {
+  const Scene scene = paper_scene();
+  std::vector<Eigen::Vector4d> a, b;
+  std::vector<double> pa, pb;
+  EpisodeOptions options;
+  options.planner = "ekf-pf";
+  options.seed = 4;
+  run_episode(scene, options, [&](const TickRecord& r) {
+    a.push_back(r.control);
+    pa.push_back(r.p_catch.value_or(-1.0));
+  });
+  options.planner_settings = planner_settings({{"catch.follow_time", 3.0}, {"catch.miss_scale", 2.0}});
+  run_episode(scene, options, [&](const TickRecord& r) {
+    b.push_back(r.control);
+    pb.push_back(r.p_catch.value_or(-1.0));
+  });
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "tick " << i;
+  EXPECT_NE(pa, pb);
+}
+
+}  // namespace
+}  // namespace bc
