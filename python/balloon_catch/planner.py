@@ -70,6 +70,11 @@ class Planner:
         return self._core.particles
 
     @property
+    def p_catch(self):
+        """The predicted probability that the episode ends in a catch (ekf-pf), or None."""
+        return self._core.p_catch
+
+    @property
     def plan(self):
         """The planned end-effector path for t+1..T, M x 2."""
         return self._core.plan
@@ -78,4 +83,4 @@ class Planner:
         """All of the above in a dict."""
         return {"estimate": self.estimate, "covariance": self.covariance, "goal": self.goal,
                 "goal_covariance": self.goal_covariance, "particles": self.particles, "plan": self.plan,
-                "has_estimate": self.has_estimate}
+                "has_estimate": self.has_estimate, "p_catch": self.p_catch}

@@ -265,6 +265,10 @@ PYBIND11_MODULE(_core, m) {
            })
       .def_property_readonly("acted", &EnvPlanner::acted)
       .def_property_readonly("has_estimate", [](const EnvPlanner& p) { return p.belief().has_estimate; })
+      .def_property_readonly("p_catch", [](const EnvPlanner& p) -> py::object {
+        if (!p.belief().p_catch) return py::none();
+        return py::float_(*p.belief().p_catch);
+      })
       .def_property_readonly("estimate", [](const EnvPlanner& p) { return vector_array(p.belief().estimate.data(), 4); })
       .def_property_readonly("covariance", [](const EnvPlanner& p) { return matrix_array(p.belief().cov); })
       .def_property_readonly("goal", [](const EnvPlanner& p) { return vector_array(p.belief().goal.data(), 2); })

@@ -58,6 +58,8 @@ def test_the_belief_comes_as_numpy_arrays():
     # The plan runs from t+1 to T: 80 - 9 points after the tenth act (t = 9).
     assert p.plan.shape == (71, 2)
     assert p.goal.shape == (2,)
+    assert 0.0 <= p.p_catch <= 1.0
+    assert balloon_catch.Planner("naive", env).p_catch is None
     # The filter's estimate is nearer the truth than nothing: within 1 m after 10 ticks.
     assert np.linalg.norm(p.estimate[:2] - env._core.info()["balloon"][:2]) < 1.0
 
