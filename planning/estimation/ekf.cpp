@@ -289,25 +289,19 @@ void BalloonEkf::predict() {
     healthy = f4_.healthy();
   }
   contact_ticks_ += contact ? 1 : 0;
-  if (!healthy) {
-    initialized_ = false;  // the next finite observation re-initialises
-    return;
-  }
-  if (settings_.augment_phi) {
-    bound_spread(f5_);
-  } else {
-    bound_spread(f4_);
-  }
+  if (!healthy) initialized_ = false;  // the next finite observation re-initialises
 }
 
-// The balloon is inside the world and no faster than the wind and its gusts make it, so a spread
-// wider than a uniform one over the world (sd W / sqrt(12) per axis), or a speed spread beyond
-// EkfSettings::max_speed_std, says nothing the world does not. Left to grow, as it does over many
-// ticks without an observation, the spread feeds itself: every surface within three sds adds
-// contact noise in proportion to the velocity spread, and more surfaces come within reach as the
-// position spread grows; within 25 ticks the covariance overflowed. The bound is a congruence D P D
-// with D diagonal (at most 1 on the bounded axes, 1 elsewhere): P stays positive definite and keeps
-// its correlations. A filter that observes stays far below it.
+// A prediction without an update (a tick the sensor lost the balloon, or whose observation was
+// rejected) keeps its spread within
+// the world's (position sd at most W / sqrt(12) per axis, a uniform spread over it) and within
+// EkfSettings::max_speed_std. Left to grow over a long gap, the spread fed itself: every surface
+// within three sds adds contact noise in proportion to the velocity spread, and more surfaces come
+// within reach as the position spread grows; from one observation the covariance overflowed within
+// 25 ticks. The bound is a congruence D P D with D diagonal (at most 1 on the bounded axes, 1
+// elsewhere): P stays positive definite and keeps its correlations. It is not applied to the
+// predictions before an update: a filter that observes must be free to be unsure of a velocity it
+// is correcting (capping it there broke the position-only filter's consistency).
 template <class Filter>
 void BalloonEkf::bound_spread(Filter& filter) {
   const Vec2 world = p4_.model.map().world_size;
@@ -368,18 +362,36 @@ UpdateResult BalloonEkf::update(const Vec4& o, const Vec2& p_base) {
 
 UpdateResult BalloonEkf::step(const Vec4& o, const Vec2& p_base) {
   predict();
-  return update(o, p_base);
+  const int reinits = reinits_;
+  const UpdateResult r = update(o, p_base);
+  // Rejected, and not re-initialised from the observation by a run of rejections: the prediction stands.
+  if (!r.accepted() && reinits_ == reinits) bound_unupdated();
+  return r;
 }
 
 UpdateResult BalloonEkf::step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies) {
   predict();
   apply_robot_contacts(bodies);
-  return update(o, p_base);
+  const int reinits = reinits_;
+  const UpdateResult r = update(o, p_base);
+  // Rejected, and not re-initialised from the observation by a run of rejections: the prediction stands.
+  if (!r.accepted() && reinits_ == reinits) bound_unupdated();
+  return r;
+}
+
+void BalloonEkf::bound_unupdated() {
+  if (!initialized_) return;
+  if (settings_.augment_phi) {
+    bound_spread(f5_);
+  } else {
+    bound_spread(f4_);
+  }
 }
 
 void BalloonEkf::step_unobserved(const RobotBodies& bodies) {
   predict();
   apply_robot_contacts(bodies);
+  bound_unupdated();
 }
 
 int BalloonEkf::apply_robot_contacts(const RobotBodies& bodies) {

@@ -227,7 +227,7 @@ struct EkfSettings {
   double initial_velocity_std = 0.5;
   // The largest velocity spread per axis the prediction keeps (m/s): the balloon's speeds stay below
   // about 2 m/s in paper.yaml and 5 m/s in gusty.yaml's gusts (the largest over 15 episodes each,
-  // naive's runs). Reached only after many ticks without an observation (BalloonEkf::bound_spread).
+  // naive's runs). Applied to predictions that no update follows (BalloonEkf::bound_spread).
   double max_speed_std = 5.0;
   KalmanSettings kalman;              // kState's gate (4 dof) and the repair floor
   double gate_nis_position = kChi2_2dof_999;  // kPosition's gate (2 dof), in place of kalman.gate_nis;
@@ -314,7 +314,8 @@ class BalloonEkf {
   // The same, with the robot's bodies at this tick applied to the prediction before the update.
   UpdateResult step(const Vec4& o, const Vec2& p_base, const RobotBodies& bodies);
   // A tick without an observation (the sensor lost the balloon): the same prediction to this tick,
-  // with the robot's bodies, and no update; nothing before the filter is initialised.
+  // its spread bounded (bound_spread), with the robot's bodies, and no update; nothing before the
+  // filter is initialised.
   void step_unobserved(const RobotBodies& bodies);
   // The robot-contact remedy on the current (predicted) estimate; returns how many bodies the mean
   // touched.
@@ -338,7 +339,9 @@ class BalloonEkf {
   ExtendedKalmanFilter<BalloonProcess<5>>& filter5() { return f5_; }
 
  private:
-  // Caps the position variances at the world's and the velocity ones at max_speed_std (ekf.cpp).
+  // After a prediction that no update followed: the position variances capped at the world's, the
+  // velocity ones at max_speed_std (ekf.cpp).
+  void bound_unupdated();
   template <class Filter>
   void bound_spread(Filter& filter);
   void initialize(const Vec4& o, const Vec2& p_base);
