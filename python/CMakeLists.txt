@@ -16,12 +16,12 @@ target_compile_definitions(_core PRIVATE BC_VERSION="${PROJECT_VERSION}")
 if(BC_BUILD_APP)
   # The renderer and the video writer alone (not the command's CLI, play or replay): what
   # render() and video= need, and all of the app a fresh `pip install` compiles for them.
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
-  pybind11_add_module(_render MODULE NO_EXTRAS src/render.cpp ${BC_ROOT}/app/renderer.cpp
-    ${BC_ROOT}/app/frame_outputs.cpp ${BC_ROOT}/app/video.cpp ${BC_ROOT}/app/window.cpp ${BC_ROOT}/app/keys.cpp)
-  target_include_directories(_render PRIVATE ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(_render PRIVATE bc_sim opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio
-    opencv_highgui ${CMAKE_DL_LIBS} bc_flags)
+  # The drawing is linked in (bc_draw, draw_linked.cpp), as in the tests: the module is itself
+  # loaded on first use, so it needs no module of its own to load.
+  pybind11_add_module(_render MODULE NO_EXTRAS src/render.cpp ${BC_ROOT}/app/frame_outputs.cpp
+    ${BC_ROOT}/app/window.cpp ${BC_ROOT}/app/keys.cpp ${BC_ROOT}/app/draw_linked.cpp)
+  target_include_directories(_render PRIVATE ${BC_ROOT})
+  target_link_libraries(_render PRIVATE bc_draw ${CMAKE_DL_LIBS} bc_flags)
 endif()
 if(TARGET bc_eval)
   pybind11_add_module(_eval MODULE NO_EXTRAS src/eval.cpp)

@@ -76,7 +76,7 @@ class HumanWindow {
  public:
   explicit HumanWindow(const std::string& title) {
     if (auto p = display_problem()) throw std::runtime_error("render_mode='human': " + *p);
-    window_ = std::make_unique<Window>(title);
+    window_ = open_window(title);
   }
   void show(const py::array_t<std::uint8_t, py::array::c_style>& rgb, int wait_ms) {
     if (!window_) return;
