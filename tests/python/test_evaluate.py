@@ -96,7 +96,10 @@ def test_policy_errors_are_python_errors():
 
 @pytest.mark.parametrize("policy", ["'ekf-pf'", "lambda obs: [0.0, 0.0, 0.0, 0.0]"])
 def test_ctrl_c_raises_keyboard_interrupt_promptly(policy):
-    code = ("import sys, balloon_catch\n"
+    # The child takes Ctrl-C as an interactive Python does, even when this suite runs as a
+    # background job (whose children start with SIGINT ignored).
+    code = ("import signal, sys, balloon_catch\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
             "print('started', flush=True)\n"
             "try:\n"
             f"    balloon_catch.evaluate({policy}, 'paper', trials=100000, seed=1, jobs=2)\n"
@@ -107,7 +110,10 @@ def test_ctrl_c_raises_keyboard_interrupt_promptly(policy):
     time.sleep(1.5)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=30)
+    try:
+        out, _ = p.communicate(timeout=30)
+    finally:
+        p.kill()
     assert out.strip() == "KeyboardInterrupt"
     # The episodes in flight finish or stop first: well under a second each.
     assert time.monotonic() - t0 < 3.0
