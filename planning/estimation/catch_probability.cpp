@@ -71,12 +71,17 @@ double CatchProbability::operator()(const std::vector<Vec2>& particles, const Ve
   // disc_probability depends on the particle through its offset alone: tabulate it once a tick over
   // [0, radius + 9 sigma] (zero beyond) and interpolate linearly, instead of a series per particle.
   const double span = radius + 9.0 * sigma;
+  // A spread so wide its table overflows: the chance of the disc, about radius^2 / (2 sigma^2), is 0.
+  if (!std::isfinite(span)) return 0.0;
   const double h = span / kTable;
   for (int k = 0; k <= kTable; ++k) table_[static_cast<std::size_t>(k)] = disc_probability(k * h, radius, sigma);
   for (const Vec2& p : particles) {
     if (!p.allFinite()) return kNaN;
     const double x = s * (p - ee_T).norm() / h;
-    if (x >= kTable) continue;
+    // Beyond the table, or no number at all (0 * an overflowed offset, an overflowed span): no
+    // catch. A NaN index would be undefined behaviour (a crash the planning-API fuzzer's corpus
+    // found).
+    if (!(x < kTable)) continue;
     const int k = static_cast<int>(x);
     const double f = x - k;
     sum += (1.0 - f) * table_[static_cast<std::size_t>(k)] + f * table_[static_cast<std::size_t>(k + 1)];

@@ -110,3 +110,25 @@ TEST(CatchProbability, StaysInTheUnitInterval) {
 
 }  // namespace
 }  // namespace bc
+
+namespace bc {
+namespace {
+
+// Offsets and spreads at the edge of the doubles (what the planning-API fuzzer hands a planner):
+// a particle whose offset overflows, or whose corrected offset is 0 * inf, counts as no catch, and
+// the forecast is the share of the others, never a crash. Found by the kept fuzz_planner corpus
+// replayed in the release suite (an index made of a NaN).
+TEST(CatchProbability, OverflowingOffsetsAndSpreadsCountAsNoCatch) {
+  CatchProbability cp;
+  const Vec2 ee(1.0, 1.0);
+  const std::vector<Vec2> ps = {ee, Vec2(1.5e308, -1.5e308)};  // the second one's offset overflows
+  // 0.1 s left: the offset counts; the far particle cannot be caught, the near one nearly always.
+  const double p = cp(ps, ee, 0.3, 0.1, 0.06);
+  EXPECT_GT(p, 0.49);
+  EXPECT_LE(p, 0.5);
+  // A terminal spread of 1e308 m: the chance of the disc, radius^2 / (2 sigma^2), is 0 in doubles.
+  EXPECT_EQ(cp(ps, ee, 0.3, 8.0, 1e308), 0.0);
+}
+
+}  // namespace
+}  // namespace bc
