@@ -65,7 +65,8 @@ endif()
 # The layers' dependency direction, as the compiler enforces it (planning/cmake/bc_include_root.cmake):
 # a source preprocessed with exactly the include path of a library's own sources finds the headers of
 # the libraries it links and not those of the libraries above it. Each case is one #include; a
-# refusal must be "No such file or directory" for that header, not some other error.
+# refusal must be the compiler's "not found" for that header (g++: "HEADER: No such file or
+# directory", clang: "'HEADER' file not found"), not some other error.
 #   bc_layer_check(library header FOUND|REFUSED)
 function(bc_layer_check library header expect)
   string(MAKE_C_IDENTIFIER "${library}_${header}" id)
@@ -76,7 +77,8 @@ function(bc_layer_check library header expect)
     "-I$<JOIN:$<TARGET_PROPERTY:${library},INCLUDE_DIRECTORIES>,;-I>" ${src}
     COMMAND_EXPAND_LISTS)
   if(expect STREQUAL REFUSED)
-    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header}: No such file or directory")
+    set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION
+      "${header}: No such file or directory;'${header}' file not found")
   endif()
 endfunction()
 bc_layer_check(bc_model planning/model/types.hpp FOUND)
