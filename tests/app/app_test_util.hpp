@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the app tests: a scratch directory per test and synthetic records.
 #include <gtest/gtest.h>
+
+#include "scratch_dir.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -29,35 +31,6 @@ inline CliResult cli(std::vector<std::string> args) {
   return {code, testing::internal::GetCapturedStdout(), testing::internal::GetCapturedStderr()};
 }
 
-// A fresh, empty directory removed at the end of the test.
-class ScratchDir {
- public:
-  ScratchDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() /
-            ("bc-app-" + std::to_string(::getpid()) + "-" + info->test_suite_name() + "-" + info->name());
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  const std::filesystem::path& path() const { return path_; }
-  // Every file name in the directory (recursively), sorted.
-  std::vector<std::string> files() const {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(path_)) {
-      out.push_back(std::filesystem::relative(e.path(), path_).string());
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // A record of the paper scene at tick t with the balloon, robot and overlays at given places.
 inline TickRecord synthetic_record(const Scene& scene, int tick) {

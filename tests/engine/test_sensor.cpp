@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "engine/calm_scene.hpp"
 #include "engine/line_of_sight.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
@@ -19,14 +20,7 @@ namespace {
 
 const Eigen::Vector4d kZeroU = Eigen::Vector4d::Zero();
 
-// A scene with no wind at all: a balloon at rest stays at rest.
-Scene calm(Scene s) {
-  s.wind.w_circular = 0.0;
-  s.wind.w_central = 0.0;
-  s.wind.w_obstacles = 0.0;
-  s.wind.friction = 0.0;
-  return s;
-}
+using test::calm;
 
 // A command that moves the robot about, the same whatever the world observes (open loop).
 Eigen::Vector4d command_at(int t) {

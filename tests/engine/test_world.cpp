@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/calm_scene.hpp"
 #include "engine/scene.hpp"
 #include "engine/world.hpp"
 #include "planning/model/rng.hpp"
@@ -24,14 +25,7 @@ namespace {
 const Eigen::Vector4d kZeroU = Eigen::Vector4d::Zero();
 constexpr double kPi = 3.14159265358979323846;
 
-// A scene with no wind at all: a balloon at rest stays at rest.
-Scene calm(Scene s) {
-  s.wind.w_circular = 0.0;
-  s.wind.w_central = 0.0;
-  s.wind.w_obstacles = 0.0;
-  s.wind.friction = 0.0;
-  return s;
-}
+using test::calm;
 
 // The robot never meets the balloon (it passes through).
 Scene robot_ignores_balloon(Scene s) {

@@ -11,6 +11,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "scratch_dir.hpp"
+
 #ifndef BC_BALLOON_EXE
 #error "BC_BALLOON_EXE (the balloon binary's path) must be defined by the build"
 #endif
@@ -42,23 +44,6 @@ bool loaded(const Result& r, const std::string& library) {
   return r.output.find("file=" + library) != std::string::npos;
 }
 
-class Scratch {
- public:
-  Scratch() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("bc-lean-" + std::to_string(::getpid()) + "-" + info->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 class NothingDrawn : public ::testing::TestWithParam<const char*> {};
 
@@ -77,7 +62,7 @@ INSTANTIATE_TEST_SUITE_P(Commands, NothingDrawn,
                                            "play --scene assets/scenes/paper.yaml --keys assets/keys/manual-catch.keys --quiet"));
 
 TEST(LeanStart, APngRunLoadsTheDrawingModuleBesideTheExecutable) {
-  Scratch dir;
+  test::ScratchDir dir;
   const Result r = run_traced(BC_BALLOON_EXE, "run --scene assets/scenes/paper.yaml --seed 1 --quiet --png '" +
                                                   dir / "png" + "'");
   ASSERT_EQ(r.code, 0) << r.output;
@@ -88,7 +73,7 @@ TEST(LeanStart, APngRunLoadsTheDrawingModuleBesideTheExecutable) {
 }
 
 TEST(LeanStart, WithoutTheModuleDrawingFailsClearlyAndLeavesNothing) {
-  Scratch dir;
+  test::ScratchDir dir;
   const std::string exe = dir / "balloon";
   fs::copy_file(BC_BALLOON_EXE, exe);
   // What draws nothing still works.
