@@ -1,5 +1,7 @@
 #include "engine/scene_schema.hpp"
 
+#include <box2d/b2_common.h>
+
 #include <cmath>
 #include <vector>
 
@@ -26,6 +28,9 @@ constexpr double kMaxWorldSize = 1000.0;
 constexpr double kTickTolerance = 1e-9;
 // Geometry checks allow touching: values like 5.8 + 0.2 land a rounding error past 6.
 constexpr double kGeometryTolerance = 1e-9;  // m
+// Box2D moves a body at most this far in one step and clamps a faster one without a word; a start
+// beyond it would not move as given (and one beyond a float's range fails Box2D's assertions).
+constexpr double kMaxStepTravel = b2_maxTranslation;  // m
 
 // Distance from p to the closest point of the rectangle (0 inside it).
 double distance_to_rect(const Vec2& p, const Rect& r) {
@@ -299,6 +304,13 @@ class SceneReader {
         balloon.restitution = r_.number(*e, Range::kUnit, "");
     }
     if (balloon.start) {
+      const double speed = balloon.start->tail<2>().norm();
+      if (!(speed * s_.dt <= kMaxStepTravel))
+        r_.fail(start_pos, "balloon.start",
+                "a start speed of " + num(speed) + " m/s moves the balloon more than " +
+                    num(kMaxStepTravel) + " m in a tick of dt = " + num(s_.dt) +
+                    " s, the most Box2D steps a body (expected a speed at most " +
+                    num(kMaxStepTravel / s_.dt) + " m/s)");
       const Vec2 p = balloon.start->head<2>();
       if (!circle_inside_world(p, balloon.radius, s_.world_size))
         r_.fail(start_pos, "balloon.start",

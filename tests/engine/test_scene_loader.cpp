@@ -596,6 +596,21 @@ TEST(SceneLoaderBadInput, FixedBalloonStartMustBeInsideTheWorldAndClearOfObstacl
   EXPECT_NO_THROW(parse_scene(paper_with("start: random", "start: [5.875, 3.0, 0, 0]"), "t"));
 }
 
+// Box2D moves a body at most 2 m a step (b2_maxTranslation) and clamps a faster one; paper.yaml's
+// dt = 0.1 s allows 20 m/s. A start velocity beyond a float's range (found by fuzz_scene) failed
+// Box2D's assertion on the body's velocity.
+TEST(SceneLoaderBadInput, FixedBalloonStartSpeedMustBeOneBox2DStepsInATick) {
+  EXPECT_NO_THROW(parse_scene(paper_with("start: random", "start: [3.0, 3.0, 20.0, 0]"), "t"));
+  EXPECT_NO_THROW(parse_scene(paper_with("start: random", "start: [3.0, 3.0, -12.0, 16.0]"), "t"));
+  // |(12, 16.1)| = 20.08 m/s.
+  expect_error(paper_with("start: random", "start: [3.0, 3.0, 12.0, 16.1]"), 28, 10,
+               "balloon.start", "expected a speed at most 20 m/s");
+  expect_error(paper_with("start: random", "start: [3.0, 3.0, 1e300, 0]"), 28, 10, "balloon.start",
+               "moves the balloon more than 2 m in a tick");
+  expect_error(paper_with("start: random", "start: [3.0, 3.0, 1e308, -1e308]"), 28, 10,
+               "balloon.start", "expected a speed at most 20 m/s");
+}
+
 TEST(SceneLoaderBadInput, WrongListLengths) {
   expect_error(paper_with("size: [6.0, 6.0]", "size: [6.0]"), 4, 15, "world.size",
                "wrong list length: got 1 item (expected [width, height], 2 numbers");
