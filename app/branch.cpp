@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-#include "app/json_writer.hpp"
-#include "app/number_text.hpp"
+#include "app/io/json_writer.hpp"
+#include "app/io/number_text.hpp"
 #include "app/sim/planner_overrides.hpp"
 
 namespace bc {

@@ -10,12 +10,12 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "app/json_writer.hpp"
+#include "app/io/json_writer.hpp"
+#include "app/io/text.hpp"
 #include "app/play.hpp"
 #include "app/recorder.hpp"
 #include "app/sim/episode.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 
 namespace bc {
 namespace {

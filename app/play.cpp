@@ -18,7 +18,7 @@
 #include "app/render_settings.hpp"
 #include "app/sim/episode.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 #include "app/window.hpp"
 #include "engine/scene_loader.hpp"
 #include "planning/planners/planner.hpp"

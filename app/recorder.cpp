@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/contacts_json.hpp"
-#include "app/json_reader.hpp"
-#include "app/json_writer.hpp"
-#include "app/text.hpp"
+#include "app/io/contacts_json.hpp"
+#include "app/io/json_reader.hpp"
+#include "app/io/json_writer.hpp"
+#include "app/io/text.hpp"
 #include "engine/scene_loader.hpp"
 
 #ifndef BC_VERSION
@@ -29,7 +29,7 @@ namespace {
 // default, is written without it.
 constexpr const char* kDifferentialWord = "differential";
 
-// One line of JSON in the app's number form (app/json_writer.hpp); never throws.
+// One line of JSON in the app's number form (app/io/json_writer.hpp); never throws.
 std::string dump(const Json& j) { return json_text(j); }
 
 template <typename V>

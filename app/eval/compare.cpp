@@ -10,8 +10,8 @@
 #include "app/eval/eval_files.hpp"
 #include "app/eval/result_json.hpp"
 #include "app/eval/stats.hpp"
+#include "app/io/text.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 
 namespace bc {
 namespace eval {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "app/io/text.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 
 namespace bc {
 namespace eval {

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "app/eval/eval_files.hpp"
+#include "app/io/text.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 
 namespace bc::eval {
 namespace {
@@ -15,8 +15,8 @@ namespace {
 // What a report cell holds for a number that does not exist (no filter, no episode).
 constexpr const char* kNone = "–";
 
-// Control characters would break a row or a comment line. (one_line, app/text.hpp, maps only line
-// breaks, which is enough for a message but not for a vertical tab in a table.)
+// Control characters would break a row or a comment line. (one_line, app/io/text.hpp, maps only
+// line breaks, which is enough for a message but not for a vertical tab in a table.)
 std::string single_line(const std::string& s) {
   std::string out;
   for (const char c : s) out += std::iscntrl(static_cast<unsigned char>(c)) ? ' ' : c;

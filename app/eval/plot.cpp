@@ -7,7 +7,7 @@
 
 #include "app/eval/eval_files.hpp"
 #include "app/eval/stats.hpp"
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 
 namespace bc::eval {
 namespace {

@@ -6,8 +6,8 @@
 #include <sstream>
 
 #include "app/eval/paper_table.hpp"
+#include "app/io/text.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 
 namespace bc {
 namespace eval {

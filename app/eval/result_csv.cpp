@@ -3,13 +3,14 @@
 #include <cmath>
 #include <sstream>
 
-#include "app/number_text.hpp"
+#include "app/io/number_text.hpp"
 
 namespace bc {
 namespace eval {
 namespace {
 
-// A cell: the number as the JSON documents write it (app/number_text.hpp); empty when not finite.
+// A cell: the number as the JSON documents write it (app/io/number_text.hpp); empty when not
+// finite.
 std::string number(double v) { return std::isfinite(v) ? number_text(v) : ""; }
 
 }  // namespace

@@ -1,6 +1,6 @@
 #pragma once
 // `balloon eval --csv F.csv`: one row per (trial, planner) with a header row, every number in its
-// shortest round-trip form (app/number_text.hpp), an undefined one (no reach, no filter) empty.
+// shortest round-trip form (app/io/number_text.hpp), an undefined one (no reach, no filter) empty.
 #include <string>
 
 #include "app/eval/result.hpp"

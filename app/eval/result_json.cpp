@@ -8,11 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/contacts_json.hpp"
-#include "app/json_reader.hpp"
-#include "app/json_writer.hpp"
+#include "app/io/contacts_json.hpp"
+#include "app/io/json_reader.hpp"
+#include "app/io/json_writer.hpp"
+#include "app/io/text.hpp"
 #include "app/sim/planner_overrides.hpp"
-#include "app/text.hpp"
 
 namespace bc {
 namespace eval {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 #include "engine/scene_loader.hpp"
 
 namespace bc {

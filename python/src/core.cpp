@@ -21,7 +21,7 @@
 #include "planning/planners/planner_context.hpp"
 #include "planning/planners/registry.hpp"
 #include "python/src/action.hpp"
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 #include "python/src/vector_env.hpp"
 
 namespace py = pybind11;

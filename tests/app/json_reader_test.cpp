@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/json_reader.hpp"
+#include "app/io/json_reader.hpp"
 
 namespace bc {
 namespace {

@@ -1,8 +1,8 @@
-// The app's one number form (app/number_text.hpp) and its JSON writer (app/json_writer.hpp): every
-// text reads back (through strtod, not the formatter's own library) to the same bits; the layout is
-// the hand-worked one of the header's rule; and it is nlohmann-json's, checked against nlohmann's own
-// serializer, wherever nlohmann's digits are the shortest (its Grisu2 now and then writes a digit
-// more, or another 16- or 17-digit text that reads back to the same double).
+// The app's one number form (app/io/number_text.hpp) and its JSON writer (app/io/json_writer.hpp):
+// every text reads back (through strtod, not the formatter's own library) to the same bits; the
+// layout is the hand-worked one of the header's rule; and it is nlohmann-json's, checked against
+// nlohmann's own serializer, wherever nlohmann's digits are the shortest (its Grisu2 now and then
+// writes a digit more, or another 16- or 17-digit text that reads back to the same double).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,8 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/json_writer.hpp"
-#include "app/number_text.hpp"
+#include "app/io/json_writer.hpp"
+#include "app/io/number_text.hpp"
 
 namespace bc {
 namespace {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "app/eval/paper_table.hpp"
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 
 namespace bc::eval {
 namespace {

@@ -1,13 +1,14 @@
 #pragma once
 // The contacts that began in an episode (or a tick) as a JSON object of six counts, the same in the
 // episode log (docs/recording-format.md) and the eval JSON (docs/eval-format.md): the keys are
-// engine/contact_pair.hpp's table, in its order. Header-only for the reason app/json_reader.hpp gives.
+// engine/contact_pair.hpp's table, in its order. Header-only for the reason app/io/json_reader.hpp
+// gives.
 #include <array>
 #include <limits>
 
 #include <nlohmann/json.hpp>
 
-#include "app/json_reader.hpp"
+#include "app/io/json_reader.hpp"
 #include "engine/world.hpp"
 
 namespace bc {

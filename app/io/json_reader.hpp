@@ -9,7 +9,7 @@
 // Numbers: JSON has no NaN or infinity. A format that keeps non-finite values writes them as null
 // (json_number) and reads null back as NaN (number_or_nan).
 //
-// Header-only, like app/text.hpp: the recorder (in bc_app, and compiled alone by the log's fuzz
+// Header-only, like app/io/text.hpp: the recorder (in bc_app, and compiled alone by the log's fuzz
 // target) and bc_eval, which does not link bc_app, both use it.
 #include <cmath>
 #include <cstdint>
@@ -23,7 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/text.hpp"
+#include "app/io/text.hpp"
 
 namespace bc {
 

@@ -1,16 +1,17 @@
 #pragma once
 // The writer of the app's JSON documents (the episode log, the eval JSON): nlohmann-json's layout,
 // compact or indented as its dump() lays them out, with every double spelled by number_text
-// (app/number_text.hpp), the one number form of the app's files. Strings are escaped by nlohmann,
-// invalid UTF-8 replaced rather than rejected, so writing never throws for a string's content.
-// Non-finite doubles, which JSON cannot hold, are written null (app/json_reader.hpp reads them back
-// as NaN where a format allows it).
-// Header-only, like app/json_reader.hpp: the recorder's fuzz target and bc_eval use it without bc_app.
+// (app/io/number_text.hpp), the one number form of the app's files. Strings are escaped by
+// nlohmann, invalid UTF-8 replaced rather than rejected, so writing never throws for a string's
+// content. Non-finite doubles, which JSON cannot hold, are written null (app/io/json_reader.hpp
+// reads them back as NaN where a format allows it).
+// Header-only, like app/io/json_reader.hpp: the recorder's fuzz target and bc_eval use it without
+// bc_app.
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-#include "app/number_text.hpp"
+#include "app/io/number_text.hpp"
 
 namespace bc {
 

@@ -1,15 +1,15 @@
 #pragma once
 // The one text form of a double in every file the app writes for programs to read: the episode log,
-// the eval JSON (through app/json_writer.hpp) and the eval CSV. The digits are the shortest that read
-// back to the same bits (C++17 std::to_chars, Ryu); they are laid out as JSON writers commonly do,
-// nlohmann-json's rule, so that a whole number stays visibly a double:
+// the eval JSON (through app/io/json_writer.hpp) and the eval CSV. The digits are the shortest that
+// read back to the same bits (C++17 std::to_chars, Ryu); they are laid out as JSON writers commonly
+// do, nlohmann-json's rule, so that a whole number stays visibly a double:
 //   - fixed while the decimal point falls within 15 digits of the first one, or within 4 zeros
 //     after it: 1.0, 123456.0, 0.1, 0.001, 0.0001, -0.0;
 //   - otherwise scientific, with a sign and at least two digits in the exponent: 1e+15,
 //     9.007199254740992e+15, 1e-05, 5e-324.
 // Non-finite values have no JSON form; callers write null (JSON) or an empty cell (CSV) for them,
 // and number_text spells them "nan", "inf", "-inf" only so that it has no undefined input.
-// Header-only, like app/text.hpp: the recorder's fuzz target compiles the log's code alone.
+// Header-only, like app/io/text.hpp: the recorder's fuzz target compiles the log's code alone.
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
