@@ -1,17 +1,28 @@
 # app/: the only place that links OpenCV and CLI11. `main` is thin; the runner is a library the
 # tests call.
+# Like planning/ and engine/, each library below the command has an include root of its own
+# (planning/cmake/bc_include_root.cmake): app/io, app/sim and app/eval see the headers of what they
+# link and no others, so the episode loop cannot include the evaluation or the command. The top
+# layer (the command's libraries, the drawing) has a root holding the whole of app/.
+find_package(nlohmann_json 3 REQUIRED)
+
+# io: the text and JSON helpers of the log, the eval files and the messages; header-only. It links
+# the engine for contacts_json.hpp, which spells the engine's contact counts.
+add_library(bc_io INTERFACE)
+bc_include_root(bc_io INTERFACE app/io ${CMAKE_CURRENT_SOURCE_DIR}/io)
+target_link_libraries(bc_io INTERFACE bc_engine nlohmann_json::nlohmann_json)
+
 # sim: the episode loop (engine + planners, no OpenCV), shared by run, replay, eval, play and tests.
 file(GLOB sim_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 add_library(bc_sim ${sim_srcs})
-target_include_directories(bc_sim PUBLIC ${BC_ROOT})
-target_link_libraries(bc_sim PUBLIC bc_engine bc_planners PRIVATE bc_flags)
+bc_include_root(bc_sim PUBLIC app/sim ${CMAKE_CURRENT_SOURCE_DIR}/sim)
+target_link_libraries(bc_sim PUBLIC bc_engine bc_planners PRIVATE bc_io bc_flags)
 
 if(NOT BC_BUILD_APP)
   return()
 endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 find_package(CLI11 CONFIG REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 
@@ -23,9 +34,18 @@ set(bc_draw_srcs renderer.cpp video.cpp frame_writer.cpp highgui_window.cpp draw
 # Who provides draw_api(): the module's loader (the command) or the linked-in code (bc_app).
 set(bc_draw_door_srcs draw_loader.cpp draw_linked.cpp draw_module.cpp)
 
-# The frame layout both sides use (app/render_settings.hpp).
+# The frame layout both sides use (app/render_settings.hpp). Its root holds that one header, since
+# the evaluation sees it (through app/draw_api.hpp) and must not see the rest of app/.
 add_library(bc_render_settings STATIC render_settings.cpp)
+bc_include_root(bc_render_settings PUBLIC app/render_settings.hpp ${CMAKE_CURRENT_SOURCE_DIR}/render_settings.hpp)
 target_link_libraries(bc_render_settings PUBLIC bc_sim PRIVATE bc_flags)
+
+# The door to the drawing, app/draw_api.hpp, alone: a header whose draw_api() the program brings
+# (draw_loader.cpp in the command, draw_linked.cpp with bc_eval and bc_app). The evaluation links it
+# for its plot; the rest of the top layer sees it through the whole of app/.
+add_library(bc_draw_api INTERFACE)
+bc_include_root(bc_draw_api INTERFACE app/draw_api.hpp ${CMAKE_CURRENT_SOURCE_DIR}/draw_api.hpp)
+target_link_libraries(bc_draw_api INTERFACE bc_render_settings bc_sim)
 
 # The commands without the drawing: the CLI, run, replay, play, the recorder and the key map; no OpenCV.
 file(GLOB core_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
@@ -38,20 +58,22 @@ list(REMOVE_ITEM core_srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_
 file(GLOB eval_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 list(REMOVE_ITEM eval_srcs ${CMAKE_CURRENT_SOURCE_DIR}/eval/plot.cpp)
 add_library(bc_eval_core ${eval_srcs})
-target_include_directories(bc_eval_core PUBLIC ${BC_ROOT})
-target_link_libraries(bc_eval_core PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads PRIVATE bc_flags)
+bc_include_root(bc_eval_core PUBLIC app/eval ${CMAKE_CURRENT_SOURCE_DIR}/eval)
+target_link_libraries(bc_eval_core PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE bc_io bc_draw_api bc_flags)
 
 add_library(bc_app_core ${core_srcs})
-target_include_directories(bc_app_core PUBLIC ${BC_ROOT})
+bc_include_root(bc_app_core PUBLIC app ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_app_core PUBLIC bc_eval_core bc_render_settings bc_sim nlohmann_json::nlohmann_json
-  PRIVATE CLI11::CLI11 bc_flags ${CMAKE_DL_LIBS})
+  PRIVATE bc_io CLI11::CLI11 bc_flags ${CMAKE_DL_LIBS})
 target_compile_definitions(bc_app_core PUBLIC BC_VERSION="${PROJECT_VERSION}")
 
 # The drawing code; static, position-independent, so that both the module and bc_app take it in.
 add_library(bc_draw STATIC ${bc_draw_srcs})
-target_include_directories(bc_draw PUBLIC ${BC_ROOT} ${OpenCV_INCLUDE_DIRS})
+bc_include_root(bc_draw PUBLIC app ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(bc_draw PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(bc_draw PUBLIC bc_eval_core bc_render_settings bc_sim
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_highgui PRIVATE bc_flags)
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_highgui PRIVATE bc_io bc_flags)
 set_target_properties(bc_draw PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The drawing module the command loads. Self-contained (-z defs) and exporting only its entry

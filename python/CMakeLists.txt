@@ -7,10 +7,14 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.6 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# The log writer (app/recorder.cpp) is plain JSON: compiled in here rather than linking bc_app.
+# The modules' own headers are "python/src/...", from an include root of their own
+# (planning/cmake/bc_include_root.cmake); the rest comes from the libraries they link.
+# The log writer (app/recorder.cpp) is plain JSON: compiled in here rather than linking bc_app, so
+# the root holds its header too, and no other of app/'s top.
 pybind11_add_module(_core MODULE NO_EXTRAS src/core.cpp ${BC_ROOT}/app/recorder.cpp)
-target_include_directories(_core PRIVATE ${BC_ROOT})
-target_link_libraries(_core PRIVATE bc_sim nlohmann_json::nlohmann_json bc_flags)
+bc_include_root(_core PRIVATE python/src ${CMAKE_CURRENT_SOURCE_DIR}/src)
+bc_include_root(_core PRIVATE app/recorder.hpp ${BC_ROOT}/app/recorder.hpp)
+target_link_libraries(_core PRIVATE bc_sim bc_io nlohmann_json::nlohmann_json bc_flags)
 target_compile_definitions(_core PRIVATE BC_VERSION="${PROJECT_VERSION}")
 
 if(BC_BUILD_APP)
@@ -20,10 +24,10 @@ if(BC_BUILD_APP)
   # loaded on first use, so it needs no module of its own to load.
   pybind11_add_module(_render MODULE NO_EXTRAS src/render.cpp ${BC_ROOT}/app/frame_outputs.cpp
     ${BC_ROOT}/app/window.cpp ${BC_ROOT}/app/keys.cpp ${BC_ROOT}/app/draw_linked.cpp)
-  target_include_directories(_render PRIVATE ${BC_ROOT})
-  target_link_libraries(_render PRIVATE bc_draw ${CMAKE_DL_LIBS} bc_flags)
+  target_link_libraries(_render PRIVATE bc_draw bc_io ${CMAKE_DL_LIBS} bc_flags)
 endif()
 if(TARGET bc_eval)
   pybind11_add_module(_eval MODULE NO_EXTRAS src/eval.cpp)
+  bc_include_root(_eval PRIVATE python/src ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(_eval PRIVATE bc_eval bc_flags)
 endif()

@@ -64,17 +64,23 @@ endif()
 
 # The layers' dependency direction, as the compiler enforces it (planning/cmake/bc_include_root.cmake):
 # a source preprocessed with exactly the include path of a library's own sources finds the headers of
-# the libraries it links and not those of the libraries above it. Each case is one #include; a
-# refusal must be the compiler's "not found" for that header (g++: "HEADER: No such file or
-# directory", clang: "'HEADER' file not found"), not some other error.
+# the libraries it links and not those of the libraries above it (a header-only library: the
+# include path it gives its users). Each case is one #include; a refusal must be the compiler's
+# "not found" for that header (g++: "HEADER: No such file or directory", clang: "'HEADER' file not
+# found"), not some other error.
 #   bc_layer_check(library header FOUND|REFUSED)
 function(bc_layer_check library header expect)
   string(MAKE_C_IDENTIFIER "${library}_${header}" id)
   set(src ${CMAKE_CURRENT_BINARY_DIR}/layering/${id}.cpp)
   file(WRITE ${src} "#include \"${header}\"\n")
   set(name "Layering.${library}.${expect}.${header}")
+  get_target_property(type ${library} TYPE)
+  set(property INCLUDE_DIRECTORIES)
+  if(type STREQUAL INTERFACE_LIBRARY)
+    set(property INTERFACE_INCLUDE_DIRECTORIES)
+  endif()
   add_test(NAME ${name} COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -E -o ${src}.i
-    "-I$<JOIN:$<TARGET_PROPERTY:${library},INCLUDE_DIRECTORIES>,;-I>" ${src}
+    "-I$<JOIN:$<TARGET_PROPERTY:${library},${property}>,;-I>" ${src}
     COMMAND_EXPAND_LISTS)
   if(expect STREQUAL REFUSED)
     set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION
@@ -96,3 +102,27 @@ bc_layer_check(bc_planners engine/world.hpp REFUSED)
 bc_layer_check(bc_engine engine/world.hpp FOUND)
 bc_layer_check(bc_engine planning/estimation/ekf.hpp REFUSED)
 bc_layer_check(bc_engine app/sim/episode.hpp REFUSED)
+# The app layer: the text and JSON helpers, the episode loop and the evaluation below the command.
+bc_layer_check(bc_io app/io/json_writer.hpp FOUND)
+bc_layer_check(bc_io app/io/contacts_json.hpp FOUND)
+bc_layer_check(bc_io app/sim/episode.hpp REFUSED)
+bc_layer_check(bc_io app/recorder.hpp REFUSED)
+bc_layer_check(bc_io planning/planners/registry.hpp REFUSED)
+bc_layer_check(bc_sim app/sim/episode.hpp FOUND)
+bc_layer_check(bc_sim app/io/text.hpp FOUND)
+bc_layer_check(bc_sim app/eval/eval.hpp REFUSED)
+bc_layer_check(bc_sim app/commands.hpp REFUSED)
+bc_layer_check(bc_sim app/cli.hpp REFUSED)
+bc_layer_check(bc_sim app/render_settings.hpp REFUSED)
+if(BC_BUILD_APP)
+  bc_layer_check(bc_eval_core app/eval/eval.hpp FOUND)
+  bc_layer_check(bc_eval_core app/draw_api.hpp FOUND)
+  bc_layer_check(bc_eval_core app/commands.hpp REFUSED)
+  bc_layer_check(bc_eval_core app/play.hpp REFUSED)
+  bc_layer_check(bc_eval_core app/renderer.hpp REFUSED)
+  bc_layer_check(bc_render_settings app/render_settings.hpp FOUND)
+  bc_layer_check(bc_render_settings app/draw_api.hpp REFUSED)
+  bc_layer_check(bc_render_settings app/eval/eval.hpp REFUSED)
+  bc_layer_check(bc_app_core app/commands.hpp FOUND)
+  bc_layer_check(bc_app_core engine/world.hpp FOUND)
+endif()

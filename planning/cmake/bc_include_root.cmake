@@ -6,6 +6,8 @@
 # discipline. So each library gets an include root of its own in the build tree that holds one entry,
 # <prefix>, a symbolic link to the library's <folder>: a target sees the headers of the libraries it
 # links and no others, and a wrong-way include fails to compile ("No such file or directory").
+# <folder> may be one header instead, for a library whose header sits among those of the layer above
+# (app/render_settings.hpp); a root may hold several entries, given by one call each.
 # Installed headers keep one root (include/balloon_catch), as a user expects.
 include_guard(GLOBAL)
 
