@@ -23,6 +23,16 @@
 #include "planning/model/robot_state.hpp"
 #include "planning/model/wind_field.hpp"
 
+// Box2D 2.4 times the phases of every b2World::Step with b2Timer (gettimeofday, about twenty reads a
+// step) for b2World::GetProfile(), which nothing here reads. On a virtual machine those reads were a
+// quarter of a world step (docs/benchmarks.md). These definitions stand in for libbox2d's: its calls
+// to b2Timer go through the PLT, and the dynamic linker binds them to the program's definition
+// first. They are here, in the file every program with a World links, so that the linker takes
+// them; a Box2D that bound the calls itself would time its steps as before, with the same results.
+b2Timer::b2Timer() : m_start_sec(0), m_start_usec(0) {}
+void b2Timer::Reset() {}
+float b2Timer::GetMilliseconds() const { return 0.0f; }
+
 namespace bc {
 
 int ContactCounts::total() const {

@@ -2,6 +2,7 @@
 # python/setup.py, or by hand with -DBC_BUILD_PYTHON=ON:
 #   _core    the environment, planners and scenes over bc_sim; no OpenCV, so the import stays quick
 #   _render  the renderer and the video writer over bc_app (OpenCV), imported on first render
+#   _eval    `balloon eval`'s runner over bc_eval_core; no OpenCV, imported on the first evaluate()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.6 CONFIG REQUIRED)
@@ -26,8 +27,10 @@ if(BC_BUILD_APP)
     ${BC_ROOT}/app/window.cpp ${BC_ROOT}/app/keys.cpp ${BC_ROOT}/app/draw_linked.cpp)
   target_link_libraries(_render PRIVATE bc_draw bc_io ${CMAKE_DL_LIBS} bc_flags)
 endif()
-if(TARGET bc_eval)
+if(TARGET bc_eval_core)
+  # The runner and its JSON only (bc_eval_core, not bc_eval's plot): the linker takes no part of the
+  # command, so nothing calls the drawing and the first evaluate() loads no OpenCV (about 0.1 s).
   pybind11_add_module(_eval MODULE NO_EXTRAS src/eval.cpp)
   bc_include_root(_eval PRIVATE python/src ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(_eval PRIVATE bc_eval bc_flags)
+  target_link_libraries(_eval PRIVATE bc_eval_core bc_flags)
 endif()

@@ -30,9 +30,10 @@ function(bc_test_area area)
 endfunction()
 
 bc_test_area(model bc_model)
-# The scene loader's tests (and the recorder's, in app) read YAML themselves: bc_engine keeps yaml-cpp
-# private, which a shared bc_engine does not pass on.
-bc_test_area(engine bc_engine yaml-cpp::yaml-cpp)
+# The scene loader's tests (and the recorder's, in app) read YAML themselves, and the Box2D timers'
+# test steps a b2World of its own: bc_engine keeps yaml-cpp and Box2D private, which a shared
+# bc_engine does not pass on.
+bc_test_area(engine bc_engine yaml-cpp::yaml-cpp box2d::box2d)
 bc_test_area(estimation bc_estimation bc_engine)
 bc_test_area(control bc_control)
 bc_test_area(planners bc_sim)

@@ -1,5 +1,5 @@
-// balloon_catch._eval: `balloon eval`'s runner (app/eval) from Python, over bc_eval (it links
-// OpenCV for the plot, hence a module of its own, imported on the first evaluate()). A planner of
+// balloon_catch._eval: `balloon eval`'s runner (app/eval) from Python, over bc_eval_core (no plot, so
+// no OpenCV); a module of its own, imported on the first evaluate(). A planner of
 // the registry runs as in `balloon eval`; a Python policy runs through the runner's policy hook, its
 // episodes on the worker threads and its calls under the GIL. Ctrl-C stops the runner (the episodes
 // in flight finish or stop at their next tick) and raises KeyboardInterrupt.

@@ -22,6 +22,14 @@ def test_import_loads_neither_numpy_nor_opencv():
     assert out.split() == ["False", "False", "False"]
 
 
+def test_evaluate_loads_no_opencv():
+    out = python("import balloon_catch\n"
+                 "r = balloon_catch.evaluate('naive', 'paper', trials=1, seed=1, jobs=1)\n"
+                 "maps = open('/proc/self/maps').read()\n"
+                 "print(r['trials'], 'libopencv' in maps)")
+    assert out.split() == ["1", "False"]
+
+
 def test_rendering_loads_the_renderer_only_then():
     out = python("import sys, balloon_catch\n"
                  "env = balloon_catch.BalloonCatchEnv('paper', render_mode='rgb_array')\n"
