@@ -65,8 +65,10 @@ if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown planner 'magic'")
   message(FATAL_ERROR "own_robot magic: expected exit 2 and the unknown planner named, got ${rc}: ${err}")
 endif()
 
-# Shared libraries: the four, each resolved as the loader would (RUNPATH, no LD_LIBRARY_PATH) to the
-# prefix. The installed libraries' own RUNPATH ($ORIGIN) must let them find each other there.
+# Shared libraries: what own_robot and the four installed libraries load, each resolved as the loader
+# would (RUNPATH, no LD_LIBRARY_PATH) to the prefix. The installed libraries' own RUNPATH ($ORIGIN)
+# must let them find each other there. own_robot links estimation and control (and through them
+# model); planners depends on those three too, and nothing loads planners itself.
 if(shared_libs)
   file(GET_RUNTIME_DEPENDENCIES EXECUTABLES ${exe} LIBRARIES ${shared_libs}
     RESOLVED_DEPENDENCIES_VAR resolved UNRESOLVED_DEPENDENCIES_VAR unresolved
@@ -75,17 +77,21 @@ if(shared_libs)
     message(FATAL_ERROR "own_robot or the installed libraries: unresolved ${unresolved}")
   endif()
   file(REAL_PATH ${prefix}/lib prefix_lib)
-  set(found 0)
+  set(names)
   foreach(lib IN LISTS resolved)
     get_filename_component(dir ${lib} DIRECTORY)
     file(REAL_PATH ${dir} dir)
     if(NOT dir STREQUAL prefix_lib)
       message(FATAL_ERROR "own_robot loads ${lib}, outside the prefix's ${prefix_lib}")
     endif()
-    math(EXPR found "${found} + 1")
+    get_filename_component(name ${lib} NAME)
+    string(REGEX REPLACE "\\.so.*$" "" name ${name})
+    list(APPEND names ${name})
   endforeach()
-  if(NOT found EQUAL 4)
-    message(FATAL_ERROR "own_robot and the installed libraries resolve ${found} of the 4 libbc_ libraries: ${resolved}")
+  list(SORT names)
+  if(NOT names STREQUAL "libbc_control;libbc_estimation;libbc_model")
+    message(FATAL_ERROR "own_robot and the installed libraries load ${names} (expected libbc_control, "
+      "libbc_estimation and libbc_model): ${resolved}")
   endif()
 endif()
 
