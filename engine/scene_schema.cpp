@@ -222,13 +222,20 @@ class SceneReader {
       if (const Entry* e = differential_key(r, drive, "heading", "a heading"))
         robot.heading = r_.number(*e, Range::kOneTurn, "rad");
       if (const Entry* e = r.find("joints"))
-        robot.joints = r_.vec<2>(*e, "[theta1, theta2]", Range::kAny, "rad");
+        robot.joints = r_.vec<2>(*e, "[theta1, theta2]", Range::kOneTurn, "rad");
       if (const Entry* e = r.find("base_radius"))
         robot.base_radius = r_.number(*e, Range::kPositive, "m");
       Pos links_pos;
       if (const Entry* e = r.find("links")) {
         robot.links = r_.vec<2>(*e, "[l1, l2]", Range::kPositive, "m");
         links_pos = e->pos;
+        // An arm longer than the world's diagonal cannot move in it (and one of 1e30 m broke
+        // Box2D's time-of-impact solver: found by hand, after fuzz_scene's velocity crash).
+        const double diagonal = s_.world_size.norm();
+        if (!(robot.links.sum() <= diagonal + kGeometryTolerance))
+          r_.fail(links_pos, "robot.links",
+                  "the arm's reach l1 + l2 = " + num(robot.links.sum()) +
+                      " m is longer than the world's diagonal (expected at most " + num(diagonal) + " m)");
       }
       if (const Entry* e = r.find("max_base_accel"))
         robot.max_base_accel = r_.number(*e, Range::kPositive,

@@ -348,7 +348,7 @@ TEST(SceneLoader, WrittenSceneReadsBackEqual) {
   odd.wind.turbulence = 0.123456789012345678;
   odd.wind.softening = 3e-7;
   odd.obstacles.push_back(Rect{Vec2(6.0, 3.0), Vec2(0.5, 1.0 / 3.0)});
-  odd.robot.joints = Vec2(-M_PI, 1e20);
+  odd.robot.joints = Vec2(-M_PI, 2.0 * M_PI);  // the ends of one turn
   odd.balloon.start = Vec4(5.5, 1.0, -0.0, 2.5e-5);
   odd.balloon.restitution = 1.0;
   odd.observation_noise = 0.0;
@@ -526,6 +526,9 @@ TEST(SceneLoaderBadInput, OutOfRangeScalars) {
       {"turbulence: 0.0", "turbulence: -0.8", 12, 15, "wind.turbulence"},
       {"phi_noise: 0.2", "phi_noise: -0.2", 8, 14, "wind.phi_noise"},
       {"max_base_accel: 2.0", "max_base_accel: 0", 24, 19, "robot.max_base_accel"},
+      // A joint angle, like the heading, within one turn either way: 45 is degrees.
+      {"joints: [0.785398, 2.8]", "joints: [45, 2.8]", 21, 12, "robot.joints[0]"},
+      {"joints: [0.785398, 2.8]", "joints: [0.785398, -6.2831854]", 21, 22, "robot.joints[1]"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.to);
@@ -609,6 +612,17 @@ TEST(SceneLoaderBadInput, FixedBalloonStartSpeedMustBeOneBox2DStepsInATick) {
                "moves the balloon more than 2 m in a tick");
   expect_error(paper_with("start: random", "start: [3.0, 3.0, 1e308, -1e308]"), 28, 10,
                "balloon.start", "expected a speed at most 20 m/s");
+}
+
+// paper.yaml's world is 6 m square, its diagonal 6 sqrt(2) = 8.48528137 m. An arm of 1e30 m failed an assertion of
+// Box2D's time-of-impact solver.
+TEST(SceneLoaderBadInput, TheArmMustBeNoLongerThanTheWorldsDiagonal) {
+  EXPECT_NO_THROW(parse_scene(paper_with("links: [0.5, 0.5]", "links: [4.2, 4.2]"), "t"));
+  // Line 23 `  links: [0.5, 0.5]`: the value at byte 10.
+  expect_error(paper_with("links: [0.5, 0.5]", "links: [5.0, 3.6]"), 23, 10, "robot.links",
+               "l1 + l2 = 8.6 m is longer than the world's diagonal (expected at most 8.48528137 m)");
+  expect_error(paper_with("links: [0.5, 0.5]", "links: [1e30, 0.5]"), 23, 10, "robot.links",
+               "longer than the world's diagonal");
 }
 
 TEST(SceneLoaderBadInput, WrongListLengths) {
