@@ -27,9 +27,14 @@ struct WindSpec {
   double softening = 1.0e-4;     // m^2
 };
 
+// The farthest the world's physics (Box2D's b2_maxTranslation) moves a body in one tick, m: it
+// clamps a faster body without a word, so a fixed start may not be faster than this over dt.
+// engine/world.cpp checks that the two agree.
+inline constexpr double kMaxStepTravel = 2.0;
+
 struct BalloonSpec {
   double radius = 0.125;           // m
-  std::optional<Vec4> start;       // fixed [x, y, vx, vy]; empty means `random`
+  std::optional<Vec4> start;       // fixed [x, y, vx, vy], speed at most kMaxStepTravel / dt; empty means `random`
   double restitution = 0.5;        // with obstacles and walls
 };
 

@@ -1,7 +1,5 @@
 #include "engine/scene_schema.hpp"
 
-#include <box2d/b2_common.h>
-
 #include <cmath>
 #include <vector>
 
@@ -28,9 +26,6 @@ constexpr double kMaxWorldSize = 1000.0;
 constexpr double kTickTolerance = 1e-9;
 // Geometry checks allow touching: values like 5.8 + 0.2 land a rounding error past 6.
 constexpr double kGeometryTolerance = 1e-9;  // m
-// Box2D moves a body at most this far in one step and clamps a faster one without a word; a start
-// beyond it would not move as given (and one beyond a float's range fails Box2D's assertions).
-constexpr double kMaxStepTravel = b2_maxTranslation;  // m
 
 // Distance from p to the closest point of the rectangle (0 inside it).
 double distance_to_rect(const Vec2& p, const Rect& r) {
@@ -229,8 +224,8 @@ class SceneReader {
       if (const Entry* e = r.find("links")) {
         robot.links = r_.vec<2>(*e, "[l1, l2]", Range::kPositive, "m");
         links_pos = e->pos;
-        // An arm longer than the world's diagonal cannot move in it (and one of 1e30 m broke
-        // Box2D's time-of-impact solver: found by hand, after fuzz_scene's velocity crash).
+        // An arm longer than the world's diagonal cannot move in it, and one far longer breaks
+        // Box2D's float geometry (an assertion of its time-of-impact solver).
         const double diagonal = s_.world_size.norm();
         if (!(robot.links.sum() <= diagonal + kGeometryTolerance))
           r_.fail(links_pos, "robot.links",
@@ -311,6 +306,8 @@ class SceneReader {
         balloon.restitution = r_.number(*e, Range::kUnit, "");
     }
     if (balloon.start) {
+      // A start beyond the step Box2D allows would not move as given; one beyond a float's range
+      // fails Box2D's assertions.
       const double speed = balloon.start->tail<2>().norm();
       if (!(speed * s_.dt <= kMaxStepTravel))
         r_.fail(start_pos, "balloon.start",

@@ -33,6 +33,8 @@ b2Timer::b2Timer() : m_start_sec(0), m_start_usec(0) {}
 void b2Timer::Reset() {}
 float b2Timer::GetMilliseconds() const { return 0.0f; }
 
+static_assert(bc::kMaxStepTravel == b2_maxTranslation, "the scene's bound on a start is Box2D's step");
+
 namespace bc {
 
 int ContactCounts::total() const {
