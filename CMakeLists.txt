@@ -26,6 +26,10 @@ option(BC_BUILD_APP "Build the balloon command (needs OpenCV, CLI11)" ON)
 option(BC_BUILD_BENCH "Build the benchmarks (needs Google Benchmark)" ON)
 option(BC_BUILD_PYTHON "Build the Python package's extension modules (python/; needs python3-dev, pybind11)" OFF)
 option(BC_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang; the fuzz preset)" OFF)
+# Unity batches for the libraries and the command (the release preset): a fresh build of the command
+# takes half the compile time, with the same bits (docs/benchmarks.md). Not for the tests, the
+# benchmarks or the Python modules, whose files share helper names.
+option(BC_UNITY_BUILD "Compile the libraries and the command in unity batches" OFF)
 
 # One interface target carries the flags every project target is built with.
 add_library(bc_flags INTERFACE)
@@ -53,10 +57,12 @@ endif()
 set(BC_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 include(planning/cmake/bc_include_root.cmake)
 
+set(CMAKE_UNITY_BUILD ${BC_UNITY_BUILD})
 add_subdirectory(planning)
 add_subdirectory(engine)
 # app/ holds bc_sim (the episode loop, no OpenCV) and, with BC_BUILD_APP, the renderer and command.
 add_subdirectory(app)
+set(CMAKE_UNITY_BUILD OFF)
 if(BC_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

@@ -58,6 +58,10 @@ list(REMOVE_ITEM core_srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_
 file(GLOB eval_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 list(REMOVE_ITEM eval_srcs ${CMAKE_CURRENT_SOURCE_DIR}/eval/plot.cpp)
 add_library(bc_eval_core ${eval_srcs})
+# eval.cpp calls draw_api() for the plot, which the program brings, not the drawing module that
+# links this library too: it stays an object of its own, so that a unity batch (the release
+# preset's CMAKE_UNITY_BUILD) does not drag the call into the module.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/eval/eval.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 bc_include_root(bc_eval_core PUBLIC app/eval ${CMAKE_CURRENT_SOURCE_DIR}/eval)
 target_link_libraries(bc_eval_core PUBLIC bc_sim nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE bc_io bc_draw_api bc_flags)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <set>
 
@@ -10,11 +9,6 @@
 
 namespace bc {
 namespace eval {
-namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-}  // namespace
 
 int planner_index(const std::vector<std::string>& planners, const std::string& name) {
   const auto it = std::find(planners.begin(), planners.end(), name);

@@ -1,4 +1,5 @@
 #include "app/eval/result_json.hpp"
+#include "app/eval/stats.hpp"
 
 #include <limits>
 #include <optional>
@@ -20,7 +21,6 @@ namespace {
 
 using ojson = nlohmann::ordered_json;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 ojson stats_json(const PlannerStats& s) {
   return ojson{{"episodes", s.episodes},

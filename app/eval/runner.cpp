@@ -1,4 +1,5 @@
 #include "app/eval/runner.hpp"
+#include "app/eval/stats.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -6,7 +7,6 @@
 #include <condition_variable>
 #include <cstdio>
 #include <exception>
-#include <limits>
 #include <mutex>
 #include <ostream>
 #include <thread>
@@ -17,8 +17,6 @@
 namespace bc {
 namespace eval {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string duration_text(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";

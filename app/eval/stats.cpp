@@ -2,12 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace bc::eval {
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}  // namespace
 
 std::pair<double, double> wilson_interval(int successes, int n, double z) {
   if (n <= 0) return {0.0, 1.0};

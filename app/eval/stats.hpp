@@ -4,12 +4,16 @@
 //   McNemar's exact test on paired successes: the two-sided binomial test of the discordant pairs.
 // Undefined values (the mean of nothing, the std of one value) are NaN, written as null in JSON.
 #include <array>
+#include <limits>
 #include <utility>
 #include <vector>
 
 #include "app/sim/percentile.hpp"
 
 namespace bc::eval {
+
+// An undefined value (written as null in JSON).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // z for a two-sided 95 % interval: Phi^-1(0.975).
 constexpr double kZ95 = 1.959963984540054;
