@@ -40,9 +40,14 @@ def main():
     ap.add_argument("--trials", type=int, default=200, help="C++ episodes a round")
     ap.add_argument("--episodes", type=int, default=40, help="numpy episodes a round (one batch of 40)")
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a planner setting for the C++ run (balloon eval --set), e.g. to time the release's "
+                         "defaults against another; repeatable")
     args = ap.parse_args()
     cpp_cmd = [args.balloon, "eval", "--scene", args.scene, "--planners", "ekf-pf", "--trials", str(args.trials),
                "--seed", str(args.seed), "--jobs", "1"]
+    for s in args.set:
+        cpp_cmd += ["--set", s]
     np_cmd = [sys.executable, os.path.join(HERE, "batched.py"), "--scene", args.scene, "--episodes",
               str(args.episodes), "--seed", str(args.seed)]
     print("C++:  ", " ".join(cpp_cmd))

@@ -2,10 +2,43 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 
 namespace bc {
+
+namespace {
+
+// log w_i, up to one constant, of the D-dimensional states state(0..n-1): the density of the target
+// N(mean, cov) over that of the Gaussian fitted to the states (the two normalisers are the same for
+// every particle). False if either covariance is not positive definite.
+template <int D, class State>
+bool log_weights(int n, const State& state, const Eigen::Matrix<double, D, 1>& mean,
+                 const Eigen::Matrix<double, D, D>& cov, double* out) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
+  Vec m = Vec::Zero();
+  for (int i = 0; i < n; ++i) m += state(i);
+  m /= n;
+  Mat C = Mat::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Vec d = state(i) - m;
+    C += d * d.transpose();
+  }
+  C /= (n - 1);
+  const Eigen::LLT<Mat> proposal(C);
+  const Eigen::LLT<Mat> target(0.5 * (cov + cov.transpose()));
+  if (proposal.info() != Eigen::Success || target.info() != Eigen::Success) return false;
+  for (int i = 0; i < n; ++i) {
+    const Vec s = state(i);
+    out[i] = -0.5 * target.matrixL().solve(s - mean).squaredNorm() +
+             0.5 * proposal.matrixL().solve(s - m).squaredNorm();
+  }
+  return true;
+}
+
+}  // namespace
 
 const GoalPrediction& GoalPredictor::predict(const Vec4& z_hat, const Mat4& Sigma, double phi,
                                              double phi_var, int ticks_ahead) {
@@ -40,12 +73,32 @@ ParticleGoalPredictor::ParticleGoalPredictor(const BalloonModel& model,
   vy_.resize(n);
   phi_.resize(n);
   out_.points.resize(n);
+  if (settings_.reuse_min_ess > 0.0) {
+    traj_.resize((static_cast<std::size_t>(kRecordedTicks) + 1) * 4 * n);
+    w_.resize(n);
+  }
 }
 
-void ParticleGoalPredictor::reset(std::uint64_t seed) { rng_ = Rng(seed, Stream::kParticles); }
+void ParticleGoalPredictor::reset(std::uint64_t seed) {
+  rng_ = Rng(seed, Stream::kParticles);
+  cloud_ticks_ = -1;
+  draws_ = reweights_ = 0;
+  effective_fraction_ = 1.0;
+}
 
 const GoalPrediction& ParticleGoalPredictor::predict_joint(const Vec5& mean, const Mat5& cov,
                                                            int ticks_ahead) {
+  const int ticks = std::max(ticks_ahead, 0);
+  if (settings_.reuse_min_ess > 0.0 && reweight(mean, cov, ticks)) {
+    ++reweights_;
+  } else {
+    draw(mean, cov, ticks);
+    ++draws_;
+  }
+  return out_;
+}
+
+void ParticleGoalPredictor::draw(const Vec5& mean, const Mat5& cov, int ticks) {
   const int n = settings_.num_particles;
   const Mat5 S = covariance_sqrt(cov);
   // Five normals per particle whatever the covariance, so that the stream advances the same way on
@@ -60,8 +113,28 @@ const GoalPrediction& ParticleGoalPredictor::predict_joint(const Vec5& mean, con
     vy_[i] = s[3];
     phi_[i] = s[4];
   }
-  const int ticks = std::max(ticks_ahead, 0);
-  model_.rollout_batch(x_.data(), y_.data(), vx_.data(), vy_.data(), phi_.data(), n, ticks);
+  if (settings_.reuse_min_ess > 0.0) {
+    // The first kRecordedTicks ticks one by one, keeping each tick's states, then the rest in one
+    // rollout: the same bits as one rollout (a tick's arithmetic does not depend on how the ticks are
+    // batched). Recording every tick instead made ekf-pf's episodes 15 % slower: a chunk then leaves
+    // its registers every tick.
+    const auto keep = [&](int t) {
+      std::copy(x_.begin(), x_.end(), recorded(t, 0));
+      std::copy(y_.begin(), y_.end(), recorded(t, 1));
+      std::copy(vx_.begin(), vx_.end(), recorded(t, 2));
+      std::copy(vy_.begin(), vy_.end(), recorded(t, 3));
+    };
+    recorded_ticks_ = std::min(ticks, kRecordedTicks);
+    keep(0);
+    for (int t = 1; t <= recorded_ticks_; ++t) {
+      model_.rollout_batch(x_.data(), y_.data(), vx_.data(), vy_.data(), phi_.data(), n, 1);
+      keep(t);
+    }
+    model_.rollout_batch(x_.data(), y_.data(), vx_.data(), vy_.data(), phi_.data(), n, ticks - recorded_ticks_);
+    cloud_ticks_ = ticks;
+  } else {
+    model_.rollout_batch(x_.data(), y_.data(), vx_.data(), vy_.data(), phi_.data(), n, ticks);
+  }
 
   Vec4 sum = Vec4::Zero();
   for (int i = 0; i < n; ++i) {
@@ -78,7 +151,74 @@ const GoalPrediction& ParticleGoalPredictor::predict_joint(const Vec5& mean, con
   }
   out_.cov = n > 1 ? Mat2(c / (n - 1)) : Mat2::Zero();
   out_.ticks_ahead = ticks;
-  return out_;
+  effective_fraction_ = 1.0;
+}
+
+bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int ticks) {
+  const int n = settings_.num_particles;
+  if (cloud_ticks_ < 0 || ticks > cloud_ticks_ || n < 2 || !mean.allFinite() || !cov.allFinite()) return false;
+  const int now = cloud_ticks_ - ticks;
+  if (now > recorded_ticks_) return false;
+  const double* px = recorded(now, 0);
+  const double* py = recorded(now, 1);
+  const double* pvx = recorded(now, 2);
+  const double* pvy = recorded(now, 3);
+  bool ok = false;
+  if (cov.row(4).isZero(0.0) && cov.col(4).isZero(0.0)) {
+    // phi known: the weights are over z alone, and every particle must carry that phi.
+    for (int i = 0; i < n; ++i) {
+      if (phi_[i] != mean[4]) return false;
+    }
+    const auto state = [&](int i) { return Vec4(px[i], py[i], pvx[i], pvy[i]); };
+    ok = log_weights<4>(n, state, Vec4(mean.head<4>()), Mat4(cov.topLeftCorner<4, 4>()), w_.data());
+  } else {
+    const auto state = [&](int i) { return (Vec5() << px[i], py[i], pvx[i], pvy[i], phi_[i]).finished(); };
+    ok = log_weights<5>(n, state, mean, cov, w_.data());
+  }
+  if (!ok) return false;
+  double top = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) top = std::max(top, w_[i]);
+  if (!std::isfinite(top)) return false;
+  double sum = 0.0, sum2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    w_[i] = std::exp(w_[i] - top);
+    sum += w_[i];
+  }
+  for (int i = 0; i < n; ++i) {
+    w_[i] /= sum;
+    sum2 += w_[i] * w_[i];
+  }
+  const double fraction = 1.0 / (sum2 * n);
+  if (!(fraction >= settings_.reuse_min_ess)) return false;
+
+  // The draw's rollout left the final states in x_, y_, vx_, vy_.
+  const double* fx = x_.data();
+  const double* fy = y_.data();
+  const double* fvx = vx_.data();
+  const double* fvy = vy_.data();
+  Vec4 mz = Vec4::Zero();
+  for (int i = 0; i < n; ++i) mz += w_[i] * Vec4(fx[i], fy[i], fvx[i], fvy[i]);
+  out_.mean_state = mz;
+  out_.mean = mz.head<2>();
+  Mat2 c = Mat2::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Vec2 d = Vec2(fx[i], fy[i]) - out_.mean;
+    c += w_[i] * d * d.transpose();
+  }
+  // Unbiased for weights: equal weights give c / (n - 1).
+  out_.cov = sum2 < 1.0 ? Mat2(c / (1.0 - sum2)) : Mat2::Zero();
+  // Systematic resampling at the fixed offsets (k + 1/2) / N: no random numbers, so the stream
+  // stays as the draws leave it.
+  double cum = w_[0];
+  int i = 0;
+  for (int k = 0; k < n; ++k) {
+    const double u = (k + 0.5) / n;
+    while (cum < u && i < n - 1) cum += w_[++i];
+    out_.points[k] = Vec2(fx[i], fy[i]);
+  }
+  out_.ticks_ahead = ticks;
+  effective_fraction_ = fraction;
+  return true;
 }
 
 SigmaPointGoalPredictor::SigmaPointGoalPredictor(const BalloonModel& model,

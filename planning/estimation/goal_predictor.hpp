@@ -48,8 +48,21 @@ Mat5 covariance_sqrt(const Mat5& cov);
 
 struct ParticleSettings {
   int num_particles = 300;  // N
+  // Re-weighting instead of re-rolling; 0 (the default) disables. When > 0, a call that aims at the
+  // same final tick as the cloud drawn at an earlier call (ticks_ahead no more than the cloud has
+  // left, as a shrinking horizon's successive calls do) keeps that cloud and re-weights it to the new
+  // belief, while the weights' effective sample size stays at least this fraction of N; below it the
+  // cloud is drawn and rolled out anew. See ParticleGoalPredictor.
+  double reuse_min_ess = 0.0;
 };
 
+// With reuse (ParticleSettings::reuse_min_ess > 0) each draw records the particles' states at its
+// first ticks. A later call j ticks on takes the particles' states there, s_i, and weighs them by
+// N(s_i; mean, cov) / q(s_i), the new belief over the density they have, q being the Gaussian fitted
+// to them (over [z, phi]): importance sampling of the new belief with the old cloud as proposal. The
+// prediction is then the weighted mean and covariance of the particles' final states, and `points`
+// their systematic resampling by weight (N points, each standing for 1 / N of the mass). Either
+// covariance not positive definite, or too small an effective sample size, draws anew.
 class ParticleGoalPredictor : public GoalPredictor {
  public:
   explicit ParticleGoalPredictor(const BalloonModel& model, const ParticleSettings& settings = {},
@@ -58,13 +71,33 @@ class ParticleGoalPredictor : public GoalPredictor {
   void reset(std::uint64_t seed) override;
   const GoalPrediction& predict_joint(const Vec5& mean, const Mat5& cov, int ticks_ahead) override;
   int num_particles() const { return settings_.num_particles; }
+  // Of the calls since construction or reset: how many drew a cloud, and how many re-weighted one.
+  int draws() const { return draws_; }
+  int reweights() const { return reweights_; }
+  // The last prediction's effective sample size as a fraction of N (1 for a fresh draw).
+  double effective_fraction() const { return effective_fraction_; }
 
  private:
+  void draw(const Vec5& mean, const Mat5& cov, int ticks);
+  bool reweight(const Vec5& mean, const Mat5& cov, int ticks);
+  double* recorded(int tick, int component) {
+    return traj_.data() + (static_cast<std::size_t>(tick) * 4 + component) * settings_.num_particles;
+  }
+
   BalloonModel model_;
   ParticleSettings settings_;
   Rng rng_;
   // Structure of arrays, one entry per particle.
   std::vector<double> x_, y_, vx_, vy_, phi_;
+  // Reuse: the states of the last draw at its first ticks, [tick][x, y, vx, vy][particle] for ticks
+  // 0..recorded_ticks_, its ticks ahead (-1: none), and the weights. A cloud is re-weighted at most
+  // kRecordedTicks ticks after its draw (in the paper's scene the effective sample size falls below
+  // a third within 1-5 ticks).
+  static constexpr int kRecordedTicks = 8;
+  std::vector<double> traj_, w_;
+  int cloud_ticks_ = -1, recorded_ticks_ = 0;
+  int draws_ = 0, reweights_ = 0;
+  double effective_fraction_ = 1.0;
   GoalPrediction out_;
 };
 

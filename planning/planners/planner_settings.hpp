@@ -8,6 +8,7 @@
 
 #include "planning/estimation/catch_probability.hpp"
 #include "planning/estimation/ekf.hpp"
+#include "planning/estimation/goal_predictor.hpp"
 #include "planning/planners/goal_reacher.hpp"
 
 namespace bc {
@@ -15,7 +16,9 @@ namespace bc {
 // Everything `make_planner` builds a planner from. Default-constructed: the release's planners.
 struct PlannerSettings {
   GoalReacherSettings reacher;  // the iLQR solver and its schedule (every planner)
-  int particles = 300;          // the predictor's particles (ekf-pf)
+  // The forward particle filter (ekf-pf): 300 particles, a cloud re-weighted to the next ticks'
+  // beliefs while its effective sample size stays at least a tenth of them (docs/benchmarks.md).
+  ParticleSettings predictor{300, 0.1};
   // The filter (ekf, ekf-pf). Its turbulence, observation noise and phi noise are the scene's,
   // set when an episode starts; the rest is taken from here.
   EkfSettings filter;

@@ -211,14 +211,14 @@ template <class Robot>
 class EkfPfPlanner final : public FilteringPlanner<Robot> {
  public:
   explicit EkfPfPlanner(const PlannerSettings& s)
-      : FilteringPlanner<Robot>(s), particles_(s.particles), catch_probability_(s.catch_probability) {}
+      : FilteringPlanner<Robot>(s), predictor_settings_(s.predictor), catch_probability_(s.catch_probability) {}
   std::string name() const override { return "ekf-pf"; }
 
  protected:
   void reset_goal() override {
     const PlannerContext& c = this->context_;
     model_ = BalloonModel(c.wind, c.map, c.dt);
-    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, ParticleSettings{particles_}, c.seed);
+    predictor_ = std::make_unique<ParticleGoalPredictor>(model_, predictor_settings_, c.seed);
     path_.reserve(static_cast<std::size_t>(c.ticks) + 1);
   }
   Vec2 choose_goal(int tick, Belief& belief, const std::vector<Vec2>*& avoid) override {
@@ -255,7 +255,7 @@ class EkfPfPlanner final : public FilteringPlanner<Robot> {
   }
 
  private:
-  int particles_;
+  ParticleSettings predictor_settings_;
   CatchProbability catch_probability_;
   std::unique_ptr<ParticleGoalPredictor> predictor_;
   BalloonModel model_;

@@ -1,7 +1,8 @@
 // The goal predictors: a zero covariance reproduces the deterministic rollout bit for bit; the
 // particle mean converges like 1 / sqrt(N) against a large-N reference; a seed fixes the particles;
 // the particles are drawn with the belief's covariance; the sigma points match the particle mean for
-// a small covariance.
+// a small covariance; a re-weighted cloud predicts the new belief's closed form in still air, and a
+// cloud that cannot be re-weighted is drawn anew with the same bits as without reuse.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -134,6 +135,96 @@ TEST(ParticleGoalPredictor, TheMeanConvergesLikeOneOverRootN) {
   // 64 times the particles, an eighth of the error.
   EXPECT_GT(rms.front() / rms.back(), 5.0);
   EXPECT_LT(rms.front() / rms.back(), 13.0);
+}
+
+// Still air, no walls: p(T) = p + T dt v, so a belief's prediction has a closed form.
+BalloonModel linear_model() {
+  BalloonMap m;
+  m.collide_walls = false;
+  return BalloonModel(test::still_air(), m, 0.1);
+}
+
+Mat5 joint(const Mat4& S, double phi_var) {
+  Mat5 C = Mat5::Zero();
+  C.topLeftCorner<4, 4>() = S;
+  C(4, 4) = phi_var;
+  return C;
+}
+
+TEST(ParticleGoalPredictor, AReweightedCloudPredictsTheNewBeliefsClosedForm) {
+  const BalloonModel g = linear_model();
+  const int n = 4000;
+  Mat4 F = Mat4::Identity();  // one tick: p += dt v
+  F(0, 2) = F(1, 3) = 0.1;
+  for (double phi_var : {0.0, 0.01}) {  // phi known (weights over z) and uncertain (over [z, phi])
+    ParticleGoalPredictor pf(g, ParticleSettings{n, 0.1}, 11);
+    const Mat4 S0 = belief_cov(0.2, 0.1);
+    Vec5 m0;
+    m0 << kZ, -1.0;
+    const Vec2 stale = pf.predict_joint(m0, joint(S0, phi_var), 40).mean;
+    // The next tick's belief, as an update would leave it: moved and narrower.
+    Vec5 m1;
+    m1 << F * kZ + Vec4(0.05, -0.04, 0.03, 0.02), -1.0;
+    const Mat4 S1 = 0.7 * F * S0 * F.transpose();
+    const GoalPrediction& p = pf.predict_joint(m1, joint(S1, phi_var), 39);
+    EXPECT_EQ(pf.draws(), 1);
+    ASSERT_EQ(pf.reweights(), 1) << "phi_var " << phi_var;
+    Eigen::Matrix<double, 2, 4> A;
+    A << 1, 0, 3.9, 0, 0, 1, 0, 3.9;
+    const Vec2 want = A * m1.head<4>();
+    const Mat2 want_cov = A * S1 * A.transpose();
+    const double se = std::sqrt(want_cov.trace() / (pf.effective_fraction() * n));
+    EXPECT_GT(pf.effective_fraction(), 0.1);
+    EXPECT_LT(pf.effective_fraction(), 0.9);
+    EXPECT_LT((p.mean - want).norm(), 4.0 * se) << "phi_var " << phi_var;
+    // The stale cloud is far off, so the weights did the work.
+    EXPECT_GT((stale - want).norm(), 10.0 * se);
+    EXPECT_NEAR(p.cov.trace(), want_cov.trace(), 0.15 * want_cov.trace());
+    // The resampled points carry the same mean.
+    Vec2 points_mean = Vec2::Zero();
+    for (const Vec2& q : p.points) points_mean += q / n;
+    EXPECT_LT((points_mean - p.mean).norm(), 2.0 * se);
+  }
+}
+
+TEST(ParticleGoalPredictor, ACloudThatCannotBeReweightedIsDrawnAnew) {
+  const BalloonModel g = linear_model();
+  const Mat4 S = belief_cov(0.2, 0.1);
+  ParticleGoalPredictor pf(g, ParticleSettings{300, 0.1}, 5);
+  pf.predict(kZ, S, -1.0, 0.0, 40);
+  // Two metres off: no particle is near the new belief.
+  pf.predict(kZ + Vec4(2.0, 0.0, 0.0, 0.0), S, -1.0, 0.0, 39);
+  EXPECT_EQ(pf.draws(), 2);
+  // More ticks ahead than the cloud has left: another final tick.
+  pf.predict(kZ, S, -1.0, 0.0, 45);
+  EXPECT_EQ(pf.draws(), 3);
+  // A phi other than the particles' own, with phi known.
+  pf.predict(kZ, S, -0.5, 0.0, 44);
+  EXPECT_EQ(pf.draws(), 4);
+  // A semi-definite belief.
+  pf.predict(kZ, Mat4::Zero(), -0.5, 0.0, 43);
+  EXPECT_EQ(pf.draws(), 5);
+  EXPECT_EQ(pf.reweights(), 0);
+  // Nine ticks on, past the ticks a draw records.
+  pf.predict(kZ, S, -0.5, 0.0, 30);
+  pf.predict(kZ, S, -0.5, 0.0, 21);
+  EXPECT_EQ(pf.draws(), 7);
+}
+
+TEST(ParticleGoalPredictor, DrawingAnewWithReuseOnGivesTheBitsOfNoReuse) {
+  // A threshold of 1 refuses every unequal weighting, so each call draws: the draws, rolled out tick
+  // by tick for the recording, must equal the one-piece rollout of a predictor without reuse.
+  const BalloonModel g = paper_model();
+  const Mat4 S = belief_cov(0.2, 0.2);
+  ParticleGoalPredictor with(g, ParticleSettings{300, 1.0}, 9), without(g, ParticleSettings{300, 0.0}, 9);
+  for (int ticks : {60, 59, 58, 3, 2}) {
+    const Vec4 z = kZ + Vec4(0.001 * ticks, 0.0, 0.0, 0.0);
+    const GoalPrediction& a = with.predict(z, S, -1.0, 0.01, ticks);
+    const GoalPrediction& b = without.predict(z, S, -1.0, 0.01, ticks);
+    for (std::size_t i = 0; i < a.points.size(); ++i) ASSERT_TRUE(same_bits(a.points[i], b.points[i])) << ticks;
+    EXPECT_TRUE(same_bits(a.mean, b.mean));
+  }
+  EXPECT_EQ(with.draws(), 5);
 }
 
 TEST(SigmaPointGoalPredictor, MatchesTheParticleMeanForASmallCovariance) {

@@ -342,7 +342,7 @@ Outcome replay_with(const Case& k) {
   const auto& entry = registry.entries()[k.planner % registry.entries().size()];
   out.planner = entry.name;
   PlannerSettings settings;  // the release's, made cheaper (base_settings)
-  settings.particles = 16;
+  settings.predictor.num_particles = 16;
   settings.reacher.end_iterations = 5;
   const auto& params = planner_parameters();
   for (const auto& [index, value] : k.overrides) {

@@ -26,7 +26,7 @@ const std::map<std::string, double>& documented_defaults() {
       {"cost.w_reach", 10},             {"cost.reach_max", 0.6},           {"cost.w_obstacle", 5000},
       {"cost.obstacle_clearance", 0.05}, {"cost.w_wall", 5000},            {"cost.wall_clearance", 0.05},
       {"cost.balloon_weight", 5000},    {"cost.balloon_clearance", 0.1},   {"cost.arm_clearance", 0.05},
-      {"predictor.particles", 300},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
+      {"predictor.particles", 300},     {"predictor.reuse_ess", 0.1},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
       {"filter.kick_full_covariance", 1}, {"filter.second_order", 1},      {"filter.augment_phi", 0},
       {"filter.initial_velocity_std", 0.5}, {"catch.follow_time", 0.5},  {"catch.miss_scale", 1},
   };
@@ -51,9 +51,10 @@ TEST(PlannerSettings, TheTableHoldsEverySettingOnceWithTheReleaseDefaults) {
 TEST(PlannerSettings, EachOverrideSetsItsOwnFieldAndNoOther) {
   const PlannerSettings defaults;
   for (const PlannerParameter& p : planner_parameters()) {
-    // A value inside the range that differs from the default: one up, or one down at the top.
+    // A value inside the range that differs from the default: one up, or one down at the top, or
+    // the middle of a range narrower than one.
     const double d = p.get(defaults);
-    const double v = d + 1.0 <= p.max ? d + 1.0 : d - 1.0;
+    const double v = d + 1.0 <= p.max ? d + 1.0 : d - 1.0 >= p.min ? d - 1.0 : 0.5 * (p.min + p.max) + 0.125;
     const PlannerSettings s = planner_settings({{p.name, v}});
     EXPECT_EQ(p.get(s), v) << p.name;
     for (const PlannerParameter& q : planner_parameters()) {
@@ -65,7 +66,7 @@ TEST(PlannerSettings, EachOverrideSetsItsOwnFieldAndNoOther) {
   // The fields themselves, spot-checked by name.
   const PlannerSettings s = planner_settings({{"solver.iterations", 9}, {"predictor.particles", 40}, {"cost.w_reach", 2.5}});
   EXPECT_EQ(s.reacher.ilqr.max_iterations, 9);
-  EXPECT_EQ(s.particles, 40);
+  EXPECT_EQ(s.predictor.num_particles, 40);
   EXPECT_EQ(s.reacher.cost.w_reach, 2.5);
   const PlannerSettings f = planner_settings({{"filter.second_order", 0}, {"filter.augment_phi", 1}, {"filter.q_vel", 0.5}});
   EXPECT_FALSE(f.filter.second_order);
