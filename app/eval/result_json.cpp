@@ -1,5 +1,4 @@
 #include "app/eval/result_json.hpp"
-#include "app/eval/stats.hpp"
 
 #include <limits>
 #include <optional>
@@ -9,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/eval/stats.hpp"
 #include "app/io/contacts_json.hpp"
 #include "app/io/json_reader.hpp"
 #include "app/io/json_writer.hpp"
@@ -20,7 +20,6 @@ namespace eval {
 namespace {
 
 using ojson = nlohmann::ordered_json;
-
 
 ojson stats_json(const PlannerStats& s) {
   return ojson{{"episodes", s.episodes},

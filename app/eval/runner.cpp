@@ -1,5 +1,4 @@
 #include "app/eval/runner.hpp"
-#include "app/eval/stats.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -11,6 +10,7 @@
 #include <ostream>
 #include <thread>
 
+#include "app/eval/stats.hpp"
 #include "app/sim/episode.hpp"
 #include "engine/scene_loader.hpp"
 

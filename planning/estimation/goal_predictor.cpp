@@ -159,6 +159,17 @@ bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int tick
   if (cloud_ticks_ < 0 || ticks > cloud_ticks_ || n < 2 || !mean.allFinite() || !cov.allFinite()) return false;
   const int now = cloud_ticks_ - ticks;
   if (now > recorded_ticks_) return false;
+  const double sum2 = importance_weights(mean, cov, now);
+  const double fraction = 1.0 / (sum2 * n);
+  if (!(fraction >= settings_.reuse_min_ess)) return false;  // also a NaN: no weights
+  predict_weighted(sum2, ticks);
+  effective_fraction_ = fraction;
+  return true;
+}
+
+double ParticleGoalPredictor::importance_weights(const Vec5& mean, const Mat5& cov, int now) {
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  const int n = settings_.num_particles;
   const double* px = recorded(now, 0);
   const double* py = recorded(now, 1);
   const double* pvx = recorded(now, 2);
@@ -167,7 +178,7 @@ bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int tick
   if (cov.row(4).isZero(0.0) && cov.col(4).isZero(0.0)) {
     // phi known: the weights are over z alone, and every particle must carry that phi.
     for (int i = 0; i < n; ++i) {
-      if (phi_[i] != mean[4]) return false;
+      if (phi_[i] != mean[4]) return kNone;
     }
     const auto state = [&](int i) { return Vec4(px[i], py[i], pvx[i], pvy[i]); };
     ok = log_weights<4>(n, state, Vec4(mean.head<4>()), Mat4(cov.topLeftCorner<4, 4>()), w_.data());
@@ -175,10 +186,10 @@ bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int tick
     const auto state = [&](int i) { return (Vec5() << px[i], py[i], pvx[i], pvy[i], phi_[i]).finished(); };
     ok = log_weights<5>(n, state, mean, cov, w_.data());
   }
-  if (!ok) return false;
+  if (!ok) return kNone;
   double top = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) top = std::max(top, w_[i]);
-  if (!std::isfinite(top)) return false;
+  if (!std::isfinite(top)) return kNone;
   double sum = 0.0, sum2 = 0.0;
   for (int i = 0; i < n; ++i) {
     w_[i] = std::exp(w_[i] - top);
@@ -188,21 +199,19 @@ bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int tick
     w_[i] /= sum;
     sum2 += w_[i] * w_[i];
   }
-  const double fraction = 1.0 / (sum2 * n);
-  if (!(fraction >= settings_.reuse_min_ess)) return false;
+  return sum2;
+}
 
+void ParticleGoalPredictor::predict_weighted(double sum2, int ticks) {
   // The draw's rollout left the final states in x_, y_, vx_, vy_.
-  const double* fx = x_.data();
-  const double* fy = y_.data();
-  const double* fvx = vx_.data();
-  const double* fvy = vy_.data();
+  const int n = settings_.num_particles;
   Vec4 mz = Vec4::Zero();
-  for (int i = 0; i < n; ++i) mz += w_[i] * Vec4(fx[i], fy[i], fvx[i], fvy[i]);
+  for (int i = 0; i < n; ++i) mz += w_[i] * Vec4(x_[i], y_[i], vx_[i], vy_[i]);
   out_.mean_state = mz;
   out_.mean = mz.head<2>();
   Mat2 c = Mat2::Zero();
   for (int i = 0; i < n; ++i) {
-    const Vec2 d = Vec2(fx[i], fy[i]) - out_.mean;
+    const Vec2 d = Vec2(x_[i], y_[i]) - out_.mean;
     c += w_[i] * d * d.transpose();
   }
   // Unbiased for weights: equal weights give c / (n - 1).
@@ -214,11 +223,9 @@ bool ParticleGoalPredictor::reweight(const Vec5& mean, const Mat5& cov, int tick
   for (int k = 0; k < n; ++k) {
     const double u = (k + 0.5) / n;
     while (cum < u && i < n - 1) cum += w_[++i];
-    out_.points[k] = Vec2(fx[i], fy[i]);
+    out_.points[k] = Vec2(x_[i], y_[i]);
   }
   out_.ticks_ahead = ticks;
-  effective_fraction_ = fraction;
-  return true;
 }
 
 SigmaPointGoalPredictor::SigmaPointGoalPredictor(const BalloonModel& model,

@@ -79,7 +79,13 @@ class ParticleGoalPredictor : public GoalPredictor {
 
  private:
   void draw(const Vec5& mean, const Mat5& cov, int ticks);
+  // The re-weighted last cloud as the prediction, if it may be (the class comment).
   bool reweight(const Vec5& mean, const Mat5& cov, int ticks);
+  // Fills w_ with the normalised weights of the cloud's particles `now` ticks after their draw;
+  // returns their sum of squares (1 / the effective sample size), NaN if there are none.
+  double importance_weights(const Vec5& mean, const Mat5& cov, int now);
+  // out_ from the weights and the cloud's final states.
+  void predict_weighted(double sum2, int ticks);
   double* recorded(int tick, int component) {
     return traj_.data() + (static_cast<std::size_t>(tick) * 4 + component) * settings_.num_particles;
   }

@@ -16,9 +16,14 @@ namespace bc {
 // Everything `make_planner` builds a planner from. Default-constructed: the release's planners.
 struct PlannerSettings {
   GoalReacherSettings reacher;  // the iLQR solver and its schedule (every planner)
-  // The forward particle filter (ekf-pf): 300 particles, a cloud re-weighted to the next ticks'
-  // beliefs while its effective sample size stays at least a tenth of them (docs/benchmarks.md).
-  ParticleSettings predictor{300, 0.1};
+  // The forward particle filter (ekf-pf): the predictor's particles, and a cloud re-weighted to the
+  // next ticks' beliefs while its effective sample size stays at least a tenth of them
+  // (docs/benchmarks.md).
+  ParticleSettings predictor = [] {
+    ParticleSettings p;
+    p.reuse_min_ess = 0.1;
+    return p;
+  }();
   // The filter (ekf, ekf-pf). Its turbulence, observation noise and phi noise are the scene's,
   // set when an episode starts; the rest is taken from here.
   EkfSettings filter;

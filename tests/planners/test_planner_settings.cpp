@@ -26,7 +26,8 @@ const std::map<std::string, double>& documented_defaults() {
       {"cost.w_reach", 10},             {"cost.reach_max", 0.6},           {"cost.w_obstacle", 5000},
       {"cost.obstacle_clearance", 0.05}, {"cost.w_wall", 5000},            {"cost.wall_clearance", 0.05},
       {"cost.balloon_weight", 5000},    {"cost.balloon_clearance", 0.1},   {"cost.arm_clearance", 0.05},
-      {"predictor.particles", 300},     {"predictor.reuse_ess", 0.1},     {"filter.q_pos", 1e-3},            {"filter.q_vel", 1e-2},
+      {"predictor.particles", 300},     {"predictor.reuse_ess", 0.1},      {"filter.q_pos", 1e-3},
+      {"filter.q_vel", 1e-2},
       {"filter.kick_full_covariance", 1}, {"filter.second_order", 1},      {"filter.augment_phi", 0},
       {"filter.initial_velocity_std", 0.5}, {"catch.follow_time", 0.5},  {"catch.miss_scale", 1},
   };
