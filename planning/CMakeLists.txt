@@ -73,7 +73,11 @@ bc_planning_library(bc_model model)
 # The particles' batch step takes square roots in loops the compiler vectorises only when sqrt need
 # not set errno (the results are the same; nothing reads errno).
 set_source_files_properties(model/balloon_model.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fopenmp-simd")
-# estimation: the EKF and the goal predictors (particles, sigma points).
+# estimation: the EKF and the goal predictors (particles, sigma points). The eigensolver of the
+# covariance repair compiles alone: in a unity batch with the filter it would be inlined into the
+# filter's functions again, which is what made that file the slowest of the build
+# (covariance_repair.hpp).
+set_source_files_properties(estimation/covariance_repair.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 bc_planning_library(bc_estimation estimation bc_model)
 # control: control-limited iLQR for the robot.
 bc_planning_library(bc_control control bc_model)

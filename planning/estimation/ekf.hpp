@@ -18,9 +18,9 @@
 //   of rejected observations.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "planning/estimation/covariance_repair.hpp"
 #include "planning/estimation/robot_contact.hpp"
 #include "planning/model/balloon_model.hpp"
 #include "planning/model/sensor.hpp"
@@ -152,9 +152,7 @@ class ExtendedKalmanFilter {
     }
     healthy_ = true;
     if (positive_definite(P_)) return false;
-    const Eigen::SelfAdjointEigenSolver<Cov> eig(symmetrised<Cov>(P_));
-    const State lambda = eig.eigenvalues().cwiseMax(settings_.eigen_floor);
-    P_ = symmetrised<Cov>(eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose());
+    P_ = symmetrised<Cov>(floor_eigenvalues<N>(symmetrised<Cov>(P_), settings_.eigen_floor));
     ++counters_.repairs;
     return true;
   }
