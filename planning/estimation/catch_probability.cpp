@@ -70,11 +70,18 @@ double CatchProbability::operator()(const std::vector<Vec2>& particles, const Ve
   }
   // disc_probability depends on the particle through its offset alone: tabulate it once a tick over
   // [0, radius + 9 sigma] (zero beyond) and interpolate linearly, instead of a series per particle.
+  // An entry is computed when a particle first needs it: the cloud covers a few of the 65 knots, and
+  // the far knots' series are the longest (they run past the noncentrality).
   const double span = radius + 9.0 * sigma;
   // A spread so wide its table overflows: the chance of the disc, about radius^2 / (2 sigma^2), is 0.
   if (!std::isfinite(span)) return 0.0;
   const double h = span / kTable;
-  for (int k = 0; k <= kTable; ++k) table_[static_cast<std::size_t>(k)] = disc_probability(k * h, radius, sigma);
+  table_.fill(kNaN);  // not computed yet (disc_probability of finite inputs is never NaN)
+  const auto knot = [&](int k) {
+    double& v = table_[static_cast<std::size_t>(k)];
+    if (std::isnan(v)) v = disc_probability(k * h, radius, sigma);
+    return v;
+  };
   for (const Vec2& p : particles) {
     if (!p.allFinite()) return kNaN;
     const double x = s * (p - ee_T).norm() / h;
@@ -84,7 +91,7 @@ double CatchProbability::operator()(const std::vector<Vec2>& particles, const Ve
     if (!(x < kTable)) continue;
     const int k = static_cast<int>(x);
     const double f = x - k;
-    sum += (1.0 - f) * table_[static_cast<std::size_t>(k)] + f * table_[static_cast<std::size_t>(k + 1)];
+    sum += (1.0 - f) * knot(k) + f * knot(k + 1);
   }
   return std::clamp(sum / static_cast<double>(particles.size()), 0.0, 1.0);
 }
