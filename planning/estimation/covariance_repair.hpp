@@ -1,9 +1,10 @@
 #pragma once
 // The EKF's covariance repair (ekf.hpp): a symmetric matrix with its eigenvalues floored. A file of
 // its own because Eigen's fixed-size symmetric eigensolver is the costliest code of the library to
-// compile (about 12 s of g++ -O3 for the 4x4 and the 5x5, a third of the filter's file): the
-// balloon filter's two sizes are compiled once, in covariance_repair.cpp, and every other file that
-// includes the filter skips them. Other sizes are instantiated where they are used.
+// compile: instantiated and inlined into the filter's functions it made ekf.cpp take 40 s of g++ -O3
+// (16 s without it, 9 s for this file). The balloon filter's two sizes are compiled once, in
+// covariance_repair.cpp, and the files that include the filter skip them (extern template); other
+// sizes are instantiated where they are used.
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
