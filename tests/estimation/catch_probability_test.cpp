@@ -95,6 +95,31 @@ TEST(CatchProbability, TwoParticlesAveragedByHand) {
   EXPECT_NEAR(cp({ee, ee + Vec2(0.3, 0.4)}, ee, 0.3, 0.5, 0.12), expected, 2e-4);  // the table's interpolation
 }
 
+// The table's knots are computed when a particle first needs them: a forecast made after others,
+// with another spread, radius and cloud, must use none of their knots. Each forecast of one object
+// is compared with that of a fresh object, bit for bit, and the particle on the end effector alone
+// with the closed form P(|w| <= r) = 1 - exp(-r^2 / (2 sigma^2)) at offset 0.
+TEST(CatchProbability, KnotsOfAnEarlierForecastAreNotReused) {
+  CatchProbability reused;
+  const Vec2 ee(2.0, 2.0);
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double spreads[] = {0.05, 0.3, 0.02, 0.4};
+  const double sigmas[] = {0.12, 0.03, 0.2, 0.08};
+  const double radii[] = {0.3, 0.5, 0.2, 0.3};
+  for (int i = 0; i < 4; ++i) {
+    std::vector<Vec2> ps(40);
+    for (auto& p : ps) p = ee + spreads[i] * Vec2(n(gen), n(gen));
+    CatchProbability fresh;
+    const double a = reused(ps, ee, radii[i], 1.0, sigmas[i]);
+    EXPECT_EQ(a, fresh(ps, ee, radii[i], 1.0, sigmas[i])) << i;
+    const double s = reused.persistence(1.0);
+    const double sigma = std::sqrt(1.0 - s * s) * sigmas[i];
+    EXPECT_NEAR(reused({ee}, ee, radii[i], 1.0, sigmas[i]),
+                1.0 - std::exp(-radii[i] * radii[i] / (2.0 * sigma * sigma)), 1e-12) << i;
+  }
+}
+
 TEST(CatchProbability, StaysInTheUnitInterval) {
   CatchProbability cp;
   std::mt19937_64 gen(11);
