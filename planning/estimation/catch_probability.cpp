@@ -1,6 +1,7 @@
 #include "planning/estimation/catch_probability.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -54,7 +55,7 @@ double CatchProbability::terminal_sigma(double observation_noise, double extensi
 }
 
 double CatchProbability::operator()(const std::vector<Vec2>& particles, const Vec2& ee_T, double radius,
-                                    double seconds_left, double sigma_T) {
+                                    double seconds_left, double sigma_T) const {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   if (particles.empty() || !ee_T.allFinite() || !std::isfinite(radius) || !std::isfinite(sigma_T) || radius < 0.0)
     return kNaN;
@@ -76,9 +77,10 @@ double CatchProbability::operator()(const std::vector<Vec2>& particles, const Ve
   // A spread so wide its table overflows: the chance of the disc, about radius^2 / (2 sigma^2), is 0.
   if (!std::isfinite(span)) return 0.0;
   const double h = span / kTable;
-  table_.fill(kNaN);  // not computed yet (disc_probability of finite inputs is never NaN)
+  std::array<double, kTable + 1> table;
+  table.fill(kNaN);  // not computed yet (disc_probability of finite inputs is never NaN)
   const auto knot = [&](int k) {
-    double& v = table_[static_cast<std::size_t>(k)];
+    double& v = table[static_cast<std::size_t>(k)];
     if (std::isnan(v)) v = disc_probability(k * h, radius, sigma);
     return v;
   };

@@ -20,7 +20,6 @@
 // to sqrt(1 - s^2) sigma_T as s -> 1. Then
 //   p_catch = (1/N) sum_i P(|s (p_i - e_T) + sqrt(1 - s^2) sigma_T w| <= r),
 // each term a Rice (noncentral chi, 2 dof) distribution function. Eigen only, no allocation.
-#include <array>
 #include <vector>
 
 #include "planning/model/types.hpp"
@@ -50,15 +49,14 @@ class CatchProbability {
   // the time left and sigma_T (terminal_sigma). NaN if an input is not finite or there are no
   // particles.
   double operator()(const std::vector<Vec2>& particles, const Vec2& ee_T, double radius, double seconds_left,
-                    double sigma_T);
+                    double sigma_T) const;
   // sigma_T for the scene's observation noise (a fraction of the distance), the plan's arm extension
   // at T, the cost's bound on it (0: none) and the time left.
   double terminal_sigma(double observation_noise, double extension, double reach_bound, double seconds_left) const;
 
  private:
-  static constexpr int kTable = 64;  // intervals of the per-tick table of disc_probability over the offset
+  static constexpr int kTable = 64;  // intervals of the per-call table of disc_probability over the offset
   CatchProbabilitySettings settings_;
-  std::array<double, kTable + 1> table_{};
 };
 
 }  // namespace bc

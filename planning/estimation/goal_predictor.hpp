@@ -59,10 +59,11 @@ struct ParticleSettings {
 // With reuse (ParticleSettings::reuse_min_ess > 0) each draw records the particles' states at its
 // first ticks. A later call j ticks on takes the particles' states there, s_i, and weighs them by
 // N(s_i; mean, cov) / q(s_i), the new belief over the density they have, q being the Gaussian fitted
-// to them (over [z, phi]): importance sampling of the new belief with the old cloud as proposal. The
-// prediction is then the weighted mean and covariance of the particles' final states, and `points`
-// their systematic resampling by weight (N points, each standing for 1 / N of the mass). Either
-// covariance not positive definite, or too small an effective sample size, draws anew.
+// to them (over [z, phi], or z alone when phi is known): importance sampling of the new belief with
+// the old cloud as proposal. The prediction is then the weighted mean and covariance of the
+// particles' final states, and `points` their systematic resampling by weight (N points, each
+// standing for 1 / N of the mass). Either covariance not positive definite, or too small an
+// effective sample size, draws anew.
 class ParticleGoalPredictor : public GoalPredictor {
  public:
   explicit ParticleGoalPredictor(const BalloonModel& model, const ParticleSettings& settings = {},
