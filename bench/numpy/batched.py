@@ -95,7 +95,7 @@ def batch_box_qp(H, g, G, lower, upper, sweeps=4):
     """min 0.5 x^T H x + g^T x on lower <= x <= upper for a batch: H (B, 4, 4), g (B, 4), G (B, 4, 8),
     lower/upper (B, 4). The unconstrained Newton step where it lies in the box (then it is the QP's
     solution); elsewhere a few projected-Newton sweeps on the free set (no line search: a
-    simplification of box_qp.cpp). Returns x, K = -H_ff^-1 G (zero rows where clamped) and ok (B,),
+    simplification of box_qp.hpp). Returns x, K = -H_ff^-1 G (zero rows where clamped) and ok (B,),
     False where H is not positive definite."""
     B, n = g.shape
     ok = np.linalg.eigvalsh(H)[:, 0] > 0.0

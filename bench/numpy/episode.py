@@ -798,7 +798,7 @@ class Cost:
 
 
 # ------------------------------------------------------------------------------------------------
-# Box-QP (planning/control/box_qp.cpp): projected Newton; fast path when the unconstrained optimum is
+# Box-QP (planning/control/box_qp.hpp): projected Newton; fast path when the unconstrained optimum is
 # inside the box (then it is the QP's solution and every dimension is free).
 
 

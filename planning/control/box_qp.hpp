@@ -4,12 +4,13 @@
 //   min_x 0.5 x^T H x + g^T x   s.t.  lower <= x <= upper
 // solved by a projected Newton method: Newton steps on the free dimensions, a projected Armijo line
 // search, and the clamped set recomputed from the gradient at every iteration. Any fixed size N (the
-// robot's control size): the free-subspace inverse comes from a Cholesky factorisation of H with the
-// clamped rows and columns replaced by the identity. Nothing is allocated and no dynamic sizes
-// appear; N = 4, the paper's robot, has its Cholesky inverse written out on scalars (box_qp.cpp).
-#include <Eigen/Cholesky>
+// robot's control size). The free subspace is solved through an L D L^T factor (ldlt.hpp) of H with
+// the clamped rows and columns replaced by the identity; the result keeps that factor, from which
+// the backward pass takes its feedback gain. Nothing is allocated and no dynamic sizes appear.
 #include <Eigen/Core>
 #include <cmath>
+
+#include "planning/control/ldlt.hpp"
 
 namespace bc {
 
@@ -38,19 +39,16 @@ struct BoxQpResult {
   // free[i] is 1 if dimension i is not clamped at the solution (at a bound with the gradient
   // pushing outwards), 0 if clamped.
   Vector free = Vector::Ones();
-  // H_ff^{-1} padded with zeros on the clamped rows and columns, for the feedback gain
-  // K = -H_ff^{-1} Q_ux,f. Valid unless status is kNotPositiveDefinite.
-  Matrix free_inverse = Matrix::Zero();
+  // L D L^T of H on the free dimensions, with the identity on the clamped ones (no coupling): for
+  // a right-hand side that is zero on the clamped rows, its solve is H_ff^{-1} on the free rows and
+  // zero on the others, as the feedback gain K = -H_ff^{-1} Q_ux,f needs. Valid unless status is
+  // kNotPositiveDefinite.
+  Ldlt<N> factor;
   int iterations = 0;
   bool ok() const { return status != BoxQpStatus::kNotPositiveDefinite; }
+  // H_ff^{-1} padded with zeros on the clamped rows and columns (for checks: the solver never forms it).
+  Matrix free_inverse() const { return factor.inverse().cwiseProduct(free * free.transpose()); }
 };
-
-// The inverse of a symmetric positive definite matrix by Cholesky; false (out untouched) if a pivot
-// is not positive (NaN included). The 4x4 case is written out (box_qp.cpp); the others use Eigen's
-// LLT and reject a factor whose diagonal is not positive and finite.
-bool cholesky_inverse(const Eigen::Matrix4d& H, Eigen::Matrix4d& out);
-template <int N>
-bool cholesky_inverse(const Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, N>& out);
 
 // x0 is the warm start (clamped to the box first). lower <= upper per dimension.
 template <int N>
@@ -60,20 +58,6 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
 
 // ---------------------------------------------------------------------------------------------
 // Implementation.
-
-template <int N>
-bool cholesky_inverse(const Eigen::Matrix<double, N, N>& H, Eigen::Matrix<double, N, N>& out) {
-  if constexpr (N == 4) {
-    return cholesky_inverse(static_cast<const Eigen::Matrix4d&>(H), out);
-  } else {
-    const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(H);
-    if (llt.info() != Eigen::Success) return false;
-    const auto d = llt.matrixLLT().diagonal();
-    if (!((d.array() > 0.0).all() && d.allFinite())) return false;
-    out = llt.solve(Eigen::Matrix<double, N, N>::Identity());
-    return true;
-  }
-}
 
 namespace box_qp_detail {
 
@@ -91,20 +75,16 @@ Eigen::Matrix<double, N, 1> free_mask(const Eigen::Matrix<double, N, 1>& x, cons
   return f;
 }
 
-// H on the free dimensions, the identity on the clamped ones: its inverse is H_ff^{-1} on the free
-// block and the identity on the clamped one; the caller zeroes the latter.
+// Factors H on the free dimensions, the identity on the clamped ones.
 template <int N>
-bool invert_free(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& f,
-                 Eigen::Matrix<double, N, N>& inverse) {
+bool factor_free(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& f, Ldlt<N>& factor) {
   using Matrix = Eigen::Matrix<double, N, N>;
-  // All free, the common case (about 95% of the nodes of an episode): the masks multiply by one and
-  // add zero, so H itself gives the same bits without them.
-  if (f.isOnes(0.0)) return cholesky_inverse<N>(H, inverse);
+  // All free, the common case: the masks multiply by one and add zero, so H itself gives the same
+  // bits without them.
+  if (f.isOnes(0.0)) return factor.factor(H);
   Matrix Hm = H.cwiseProduct(f * f.transpose());
   Hm.diagonal() += Eigen::Matrix<double, N, 1>::Ones() - f;
-  if (!cholesky_inverse<N>(Hm, inverse)) return false;
-  inverse = inverse.cwiseProduct(f * f.transpose()).eval();
-  return true;
+  return factor.factor(Hm);
 }
 
 }  // namespace box_qp_detail
@@ -115,11 +95,12 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
                   const Eigen::Matrix<double, N, 1>& x0, const BoxQpSettings& settings, BoxQpResult<N>& out) {
   using Vector = Eigen::Matrix<double, N, 1>;
   using box_qp_detail::free_mask;
-  using box_qp_detail::invert_free;
+  using box_qp_detail::factor_free;
   // Most nodes of a solve have the unconstrained minimiser -H^{-1} g inside the box: it is then the
   // box's minimiser too, found with one factorisation and no search (H positive definite).
-  if (cholesky_inverse<N>(H, out.free_inverse)) {
-    const Vector newton = -(out.free_inverse * g);
+  const bool factored_all = out.factor.factor(H);
+  if (factored_all) {
+    const Vector newton = -out.factor.solve(g);
     if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
       out.x = newton;
       out.free = Vector::Ones();
@@ -132,7 +113,8 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
   Vector x = x0.cwiseMax(lower).cwiseMin(upper);
   double value = objective(x);
   double old_value = value;
-  Vector factored_free = Vector::Constant(-1.0);  // no factor yet
+  // The free set out.factor holds (-1: none yet).
+  Vector factored_free = factored_all ? Vector::Ones() : Vector::Constant(-1.0);
   out.status = BoxQpStatus::kIterationLimit;
   out.iterations = 0;
 
@@ -149,7 +131,7 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
       break;
     }
     if (f != factored_free) {
-      if (!invert_free<N>(H, f, out.free_inverse)) {
+      if (!factor_free<N>(H, f, out.factor)) {
         out.status = BoxQpStatus::kNotPositiveDefinite;
         out.x = x;
         return;
@@ -163,7 +145,7 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
     // Newton step on the free dimensions with the clamped ones held at their bounds.
     const Vector x_clamped = x.cwiseProduct(Vector::Ones() - f);
     const Vector g_clamped = g + H * x_clamped;
-    const Vector search = -out.free_inverse * g_clamped - x.cwiseProduct(f);
+    const Vector search = -out.factor.solve(g_clamped.cwiseProduct(f)) - x.cwiseProduct(f);
     const double sdotg = search.dot(grad);
     if (sdotg >= 0.0) {  // no descent left along the free dimensions: numerically at the optimum
       out.status = BoxQpStatus::kConverged;
@@ -192,10 +174,10 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
   }
 
   out.x = x;
-  // The feedback gain needs the inverse on the free set of the final point.
+  // The feedback gain needs the factor on the free set of the final point.
   const Vector f = free_mask<N>(x, g + H * x, lower, upper);
   out.free = f;
-  if (f != factored_free && !invert_free<N>(H, f, out.free_inverse)) out.status = BoxQpStatus::kNotPositiveDefinite;
+  if (f != factored_free && !factor_free<N>(H, f, out.factor)) out.status = BoxQpStatus::kNotPositiveDefinite;
 }
 
 }  // namespace bc

@@ -89,6 +89,55 @@ double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha, const StepTes
   return J + cost.node_value(n, x_new_[n]);
 }
 
+namespace ilqr_detail {
+
+// One node's feedback gain and value update, from its Q expansion q, the box-QP's solution k, free
+// set and factor (of H = Quu + mu I on the free dimensions), and the damping mu. y and kt are scratch.
+//   K = -H_ff^{-1} Qux on the free rows, zero on the clamped ones: the factor's solve of Qux with its
+//   clamped rows zeroed, keeping y = L^{-1} Qux,f for the value update.
+//   Vx = Qx + K^T (Quu k + Qu) + Qux^T k, valid for any k, K (Tassa et al. 2012, eq. 11, with the
+//   unregularised Quu).
+//   Vxx = Qxx + K^T Quu K + K^T Qux + Qux^T K, which for this K is Qxx + Qux^T K - mu K^T K (on the
+//   free rows H K = -Qux, so Quu K + Qux = -mu K; K is zero on the others), and
+//   Qux^T K = -Qux,f^T H_ff^{-1} Qux,f = -y^T D^{-1} y: symmetric by construction, so its lower
+//   triangle is kept and mirrored, and no product of K is formed unless mu > 0.
+template <class Dynamics>
+void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
+                    const BoxQpResult<Dynamics::kControls>& qp, double mu,
+                    Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& y,
+                    Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& kt,
+                    Eigen::Matrix<double, Dynamics::kControls, Dynamics::kStates>& K, typename Dynamics::State& Vx,
+                    typename Dynamics::StateMatrix& Vxx) {
+  using State = typename Dynamics::State;
+  constexpr int nu = Dynamics::kControls;
+  const Ldlt<nu>& F = qp.factor;
+  y = q.Qux.transpose();
+  for (int i = 0; i < nu; ++i) {
+    if (qp.free[i] == 0.0) y.col(i).setZero();
+  }
+  F.forward(y);
+  kt = y;
+  F.scale(kt);
+  F.backward(kt);  // kt = (H_ff^{-1} Qux,f)^T = -K^T
+  K = -kt.transpose();
+  Vx = q.Qx + K.transpose() * (q.Quu * k + q.Qu) + q.Qux.transpose() * k;
+  Vxx = q.Qxx;
+  for (int i = 0; i < nu; ++i) {
+    if (qp.free[i] == 0.0) continue;  // y's column is zero there
+    const State yi = y.col(i);
+    Vxx.noalias() -= (yi * F.inv_d[i]) * yi.transpose();
+  }
+  if (mu > 0.0) {
+    for (int i = 0; i < nu; ++i) {
+      const State ki = kt.col(i);  // minus row i of K
+      Vxx.noalias() -= (mu * ki) * ki.transpose();
+    }
+  }
+  Vxx.template triangularView<Eigen::StrictlyUpper>() = Vxx.transpose();
+}
+
+}  // namespace ilqr_detail
+
 template <class Dynamics>
 bool Ilqr<Dynamics>::backward_pass(double mu, double& dV1, double& dV2) {
   const Cost<Dynamics>& cost = problem_.cost;
@@ -105,25 +154,14 @@ bool Ilqr<Dynamics>::backward_pass(double mu, double& dV1, double& dV2) {
     cost.add_running_derivatives(t, x_[t], u, q_);
     const ControlMatrix& Quu = q_.Quu;
     const Control& Qu = q_.Qu;
-    const Gain& Qux = q_.Qux;
 
     ControlMatrix H = Quu;
     H.diagonal().array() += mu;
     solve_box_qp<nu>(H, Qu, problem_.lower - u, problem_.upper - u, k_[t], settings_.box_qp, qp_);
     if (!qp_.ok()) return false;
     const Control& k = qp_.x;
-    // K = -H_ff^{-1} Qux on the free rows; the padded inverse has zero rows where clamped.
-    Gain& K = K_[t];
-    K.noalias() = -qp_.free_inverse.lazyProduct(Qux);
     k_[t] = k;
-    // Value update valid for any k, K (Tassa et al. 2012, eq. 11), with the unregularised Quu.
-    // lazyProduct: at these small sizes Eigen would otherwise pick its blocked GEMM kernel.
-    const Gain QuuK_Qux = Quu.lazyProduct(K) + Qux;
-    Vx = q_.Qx + K.transpose() * (Quu * k + Qu) + Qux.transpose() * k;
-    Vxx = q_.Qxx;
-    Vxx.noalias() += K.transpose().lazyProduct(QuuK_Qux);
-    Vxx.noalias() += Qux.transpose().lazyProduct(K);
-    Vxx = 0.5 * (Vxx + Vxx.transpose()).eval();
+    ilqr_detail::gain_and_value(q_, k, qp_, mu, y_, kt_, K_[t], Vx, Vxx);
     dV1 += k.dot(Qu);
     dV2 += 0.5 * k.dot(Quu * k);
   }

@@ -72,7 +72,7 @@ TEST(BoxQp, FarBoundsGiveTheNewtonStep) {
   const Vec4 newton = -H.inverse() * g;
   EXPECT_LT((r.x - newton).norm(), 1e-10 * (1.0 + newton.norm()));
   EXPECT_EQ(r.free, Vec4::Ones());
-  EXPECT_LT((r.free_inverse - H.inverse()).norm(), 1e-9 * H.inverse().norm());
+  EXPECT_LT((r.free_inverse() - H.inverse()).norm(), 1e-9 * H.inverse().norm());
 }
 
 TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
@@ -120,7 +120,7 @@ TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
       for (int a = 0; a < nf; ++a)
         for (int b = 0; b < nf; ++b) expected_inverse(free[a], free[b]) = inv(a, b);
     }
-    EXPECT_LT((r.free_inverse - expected_inverse).norm(), 1e-8 * (1.0 + expected_inverse.norm()));
+    EXPECT_LT((r.free_inverse() - expected_inverse).norm(), 1e-8 * (1.0 + expected_inverse.norm()));
   }
   EXPECT_GT(with_clamps, 150);  // the bounds were active in most trials, so the test bites
 }
@@ -132,23 +132,6 @@ TEST(BoxQp, IndefiniteFreeBlockIsReported) {
   solve_box_qp<4>(H, Vec4(1, 1, 1, 1), Vec4::Constant(-10), Vec4::Constant(10), Vec4::Zero(), BoxQpSettings{}, r);
   EXPECT_EQ(r.status, BoxQpStatus::kNotPositiveDefinite);
   EXPECT_FALSE(r.ok());
-}
-
-TEST(BoxQp, CholeskyInverseMatchesEigen) {
-  Rng rng(5);
-  for (int trial = 0; trial < 50; ++trial) {
-    const Mat4 H = random_spd(rng);
-    Mat4 inv;
-    ASSERT_TRUE(cholesky_inverse(H, inv));
-    EXPECT_LT((inv - H.inverse()).norm(), 1e-10 * H.inverse().norm());
-  }
-  Mat4 bad = Mat4::Identity();
-  bad(3, 3) = 0.0;
-  Mat4 out = Mat4::Constant(7.0);
-  EXPECT_FALSE(cholesky_inverse(bad, out));
-  EXPECT_EQ(out, Mat4::Constant(7.0));
-  bad(3, 3) = std::nan("");
-  EXPECT_FALSE(cholesky_inverse(bad, out));
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // The box-QP of the backward pass for every control size a robot may have: solve_box_qp<N> against
-// a brute-force enumeration of the 3^N active sets and the KKT conditions, the N = 4 Cholesky
-// inverse (written out on scalars) reached through the template, and H that is not positive definite.
+// a brute-force enumeration of the 3^N active sets and the KKT conditions, and H that is not
+// positive definite.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -141,7 +141,7 @@ void check_random_problems(std::uint64_t seed, int trials, Counts& counts) {
         free.push_back(i);
       }
     }
-    // free_inverse: H_ff^{-1} on the free block (the feedback gain's), zero elsewhere.
+    // free_inverse(), from the factor: H_ff^{-1} on the free block (the feedback gain's), zero elsewhere.
     const int nf = static_cast<int>(free.size());
     if (nf > 0) {
       Eigen::MatrixXd Hf(nf, nf);
@@ -150,12 +150,12 @@ void check_random_problems(std::uint64_t seed, int trials, Counts& counts) {
       const Eigen::MatrixXd inv = Hf.inverse();
       for (int a = 0; a < nf; ++a)
         for (int b = 0; b < nf; ++b)
-          EXPECT_NEAR(r.free_inverse(free[a], free[b]), inv(a, b), 1e-9 * (1.0 + inv.cwiseAbs().maxCoeff()));
+          EXPECT_NEAR(r.free_inverse()(free[a], free[b]), inv(a, b), 1e-9 * (1.0 + inv.cwiseAbs().maxCoeff()));
     }
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j)
         if (r.free[i] == 0.0 || r.free[j] == 0.0) {
-          EXPECT_EQ(r.free_inverse(i, j), 0.0) << i << ", " << j;
+          EXPECT_EQ(r.free_inverse()(i, j), 0.0) << i << ", " << j;
         }
     if (any_clamped) {
       ++counts.clamped;
@@ -208,39 +208,6 @@ TEST(BoxQpSizes, SixControlsMatchBruteForceAndKkt) {
   expect_exercised<6>(c, 200);
 }
 
-// The paper's robot's size keeps its Cholesky inverse written out on scalars (box_qp.cpp): the
-// template must reach it, not Eigen's LLT, whose rounding differs.
-TEST(BoxQpSizes, FourThroughTheTemplateIsTheWrittenOutCholeskyBitForBit) {
-  Rng rng(404);
-  int differs_from_llt = 0;
-  for (int trial = 0; trial < 1000; ++trial) {
-    const Matrix<4> H = random_spd<4>(rng);
-    Eigen::Matrix4d via_template, written_out;
-    ASSERT_TRUE(cholesky_inverse<4>(H, via_template));
-    ASSERT_TRUE(cholesky_inverse(static_cast<const Eigen::Matrix4d&>(H), written_out));
-    EXPECT_EQ(std::memcmp(via_template.data(), written_out.data(), sizeof(double) * 16), 0) << "trial " << trial;
-    // And it is H's inverse.
-    const Eigen::Matrix4d inv = H.inverse();
-    EXPECT_LT((written_out - inv).cwiseAbs().maxCoeff(), 1e-10 * inv.cwiseAbs().maxCoeff()) << "trial " << trial;
-    const Eigen::Matrix4d llt = H.llt().solve(Eigen::Matrix4d::Identity());
-    if (std::memcmp(llt.data(), written_out.data(), sizeof(double) * 16) != 0) ++differs_from_llt;
-  }
-  // The comparison above could tell the two paths apart: their bits differ on most matrices.
-  EXPECT_GT(differs_from_llt, 100);
-}
-
-TEST(BoxQpSizes, FourThroughTheTemplateRefusesWhatTheWrittenOutRefuses) {
-  Eigen::Matrix4d indefinite = Eigen::Matrix4d::Identity();
-  indefinite(2, 2) = -0.5;
-  Eigen::Matrix4d nan = Eigen::Matrix4d::Identity();
-  nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
-  for (const Eigen::Matrix4d& H : {indefinite, nan}) {
-    Eigen::Matrix4d out = Eigen::Matrix4d::Constant(7.0);
-    EXPECT_FALSE(cholesky_inverse<4>(H, out));
-    EXPECT_EQ(out, Eigen::Matrix4d::Constant(7.0));  // untouched
-  }
-}
-
 TEST(BoxQpSizes, ThreeControlsReportAnHessianThatIsNotPositiveDefinite) {
   // An indefinite H (eigenvalues 1, -1, 2 in a rotated basis) with the start inside the box: every
   // coordinate is free, so H_ff = H cannot be factored.
@@ -258,9 +225,7 @@ TEST(BoxQpSizes, ThreeControlsReportAnHessianThatIsNotPositiveDefinite) {
   Eigen::Matrix3d with_nan = Eigen::Matrix3d::Identity();
   with_nan(0, 0) = std::numeric_limits<double>::quiet_NaN();
   for (const Eigen::Matrix3d& bad : {H, singular, with_nan}) {
-    Eigen::Matrix3d out = Eigen::Matrix3d::Constant(7.0);
-    EXPECT_FALSE(cholesky_inverse<3>(bad, out));
-    EXPECT_EQ(out, Eigen::Matrix3d::Constant(7.0));  // untouched
+    EXPECT_FALSE(Ldlt<3>().factor(bad));
     BoxQpResult<3> rb;
     solve_box_qp<3>(bad, g, Eigen::Vector3d::Constant(-1.0), Eigen::Vector3d::Constant(1.0), Eigen::Vector3d::Zero(),
                     BoxQpSettings{}, rb);

@@ -4,6 +4,8 @@
 // without ever moving sideways (its solves allocate nothing: test_ilqr_alloc.cpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
