@@ -101,8 +101,16 @@ namespace ilqr_detail {
 //   free rows H K = -Qux, so Quu K + Qux = -mu K; K is zero on the others), and
 //   Qux^T K = -Qux,f^T H_ff^{-1} Qux,f = -y^T D^{-1} y: symmetric by construction, so its lower
 //   triangle is kept and mirrored, and no product of K is formed unless mu > 0.
+// Inlined into the backward pass: called as a function it cost 4 % of an evaluation's CPU time
+// (Vx and Vxx pass through memory, node after node).
+#if defined(__GNUC__) || defined(__clang__)
+#define BC_NODE_INLINE __attribute__((always_inline)) inline
+#else
+#define BC_NODE_INLINE inline
+#endif
+
 template <class Dynamics>
-void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
+BC_NODE_INLINE void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
                     const BoxQpResult<Dynamics::kControls>& qp, double mu,
                     Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& y,
                     Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& kt,
