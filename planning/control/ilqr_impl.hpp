@@ -91,6 +91,14 @@ double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha, const StepTes
 
 namespace ilqr_detail {
 
+// The node update below is inlined into the backward pass: called as a function it cost 4 % of an
+// evaluation's CPU time (Vx and Vxx then pass through memory, node after node).
+#if defined(__GNUC__) || defined(__clang__)
+#define BC_NODE_INLINE __attribute__((always_inline)) inline
+#else
+#define BC_NODE_INLINE inline
+#endif
+
 // One node's feedback gain and value update, from its Q expansion q, the box-QP's solution k, free
 // set and factor (of H = Quu + mu I on the free dimensions), and the damping mu. y and kt are scratch.
 //   K = -H_ff^{-1} Qux on the free rows, zero on the clamped ones: the factor's solve of Qux with its
@@ -101,21 +109,13 @@ namespace ilqr_detail {
 //   free rows H K = -Qux, so Quu K + Qux = -mu K; K is zero on the others), and
 //   Qux^T K = -Qux,f^T H_ff^{-1} Qux,f = -y^T D^{-1} y: symmetric by construction, so its lower
 //   triangle is kept and mirrored, and no product of K is formed unless mu > 0.
-// Inlined into the backward pass: called as a function it cost 4 % of an evaluation's CPU time
-// (Vx and Vxx pass through memory, node after node).
-#if defined(__GNUC__) || defined(__clang__)
-#define BC_NODE_INLINE __attribute__((always_inline)) inline
-#else
-#define BC_NODE_INLINE inline
-#endif
-
 template <class Dynamics>
 BC_NODE_INLINE void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
-                    const BoxQpResult<Dynamics::kControls>& qp, double mu,
-                    Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& y,
-                    Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& kt,
-                    Eigen::Matrix<double, Dynamics::kControls, Dynamics::kStates>& K, typename Dynamics::State& Vx,
-                    typename Dynamics::StateMatrix& Vxx) {
+                                   const BoxQpResult<Dynamics::kControls>& qp, double mu,
+                                   Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& y,
+                                   Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& kt,
+                                   Eigen::Matrix<double, Dynamics::kControls, Dynamics::kStates>& K,
+                                   typename Dynamics::State& Vx, typename Dynamics::StateMatrix& Vxx) {
   using State = typename Dynamics::State;
   constexpr int nu = Dynamics::kControls;
   const Ldlt<nu>& F = qp.factor;
