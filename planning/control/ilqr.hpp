@@ -172,8 +172,6 @@ class Ilqr {
   // solve_multistart's scratch: the given guess, a candidate, the best controls so far.
   std::vector<Control> guess_, candidate_, best_u_;
   BoxQpResult<nu> qp_;
-  // The backward pass's scratch: L^{-1} Q_ux,f and then K, transposed (ldlt.hpp's layout).
-  Eigen::Matrix<double, nx, nu> y_, kt_;
   Expansion<Dynamics> q_;
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "planning/control/ilqr.hpp"
+#include "planning/model/force_inline.hpp"
 
 namespace bc {
 
@@ -91,16 +92,10 @@ double Ilqr<Dynamics>::forward_pass(const State& x0, double alpha, const StepTes
 
 namespace ilqr_detail {
 
-// The node update below is inlined into the backward pass: called as a function it cost 4 % of an
-// evaluation's CPU time (Vx and Vxx then pass through memory, node after node).
-#if defined(__GNUC__) || defined(__clang__)
-#define BC_NODE_INLINE __attribute__((always_inline)) inline
-#else
-#define BC_NODE_INLINE inline
-#endif
-
 // One node's feedback gain and value update, from its Q expansion q, the box-QP's solution k, free
-// set and factor (of H = Quu + mu I on the free dimensions), and the damping mu. y and kt are scratch.
+// set and factor (of H = Quu + mu I on the free dimensions), and the damping mu. Inlined into the
+// backward pass: called as a function it cost 4 % of an evaluation's CPU time (Vx and Vxx then pass
+// through memory, node after node).
 //   K = -H_ff^{-1} Qux on the free rows, zero on the clamped ones: the factor's solve of Qux with its
 //   clamped rows zeroed, keeping y = L^{-1} Qux,f for the value update.
 //   Vx = Qx + K^T (Quu k + Qu) + Qux^T k, valid for any k, K (Tassa et al. 2012, eq. 11, with the
@@ -110,21 +105,20 @@ namespace ilqr_detail {
 //   Qux^T K = -Qux,f^T H_ff^{-1} Qux,f = -y^T D^{-1} y: symmetric by construction, so its lower
 //   triangle is kept and mirrored, and no product of K is formed unless mu > 0.
 template <class Dynamics>
-BC_NODE_INLINE void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
-                                   const BoxQpResult<Dynamics::kControls>& qp, double mu,
-                                   Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& y,
-                                   Eigen::Matrix<double, Dynamics::kStates, Dynamics::kControls>& kt,
-                                   Eigen::Matrix<double, Dynamics::kControls, Dynamics::kStates>& K,
-                                   typename Dynamics::State& Vx, typename Dynamics::StateMatrix& Vxx) {
+BC_FORCE_INLINE void gain_and_value(const Expansion<Dynamics>& q, const typename Dynamics::Control& k,
+                                    const BoxQpResult<Dynamics::kControls>& qp, double mu,
+                                    Eigen::Matrix<double, Dynamics::kControls, Dynamics::kStates>& K,
+                                    typename Dynamics::State& Vx, typename Dynamics::StateMatrix& Vxx) {
   using State = typename Dynamics::State;
-  constexpr int nu = Dynamics::kControls;
+  constexpr int nx = Dynamics::kStates, nu = Dynamics::kControls;
   const Ldlt<nu>& F = qp.factor;
-  y = q.Qux.transpose();
+  // In the solves' transposed layout (ldlt.hpp): y = L^{-1} Qux,f, then kt = -K^T.
+  Eigen::Matrix<double, nx, nu> y = q.Qux.transpose();
   for (int i = 0; i < nu; ++i) {
     if (qp.free[i] == 0.0) y.col(i).setZero();
   }
   F.forward(y);
-  kt = y;
+  Eigen::Matrix<double, nx, nu> kt = y;
   F.scale(kt);
   F.backward(kt);  // kt = (H_ff^{-1} Qux,f)^T = -K^T
   K = -kt.transpose();
@@ -169,7 +163,7 @@ bool Ilqr<Dynamics>::backward_pass(double mu, double& dV1, double& dV2) {
     if (!qp_.ok()) return false;
     const Control& k = qp_.x;
     k_[t] = k;
-    ilqr_detail::gain_and_value(q_, k, qp_, mu, y_, kt_, K_[t], Vx, Vxx);
+    ilqr_detail::gain_and_value(q_, k, qp_, mu, K_[t], Vx, Vxx);
     dV1 += k.dot(Qu);
     dV2 += 0.5 * k.dot(Quu * k);
   }

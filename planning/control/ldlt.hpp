@@ -19,9 +19,7 @@ struct Ldlt {
   // Reads the lower triangle of H. False if a pivot is not positive (NaN included): H is not
   // positive definite, or too near singular to tell. The factor is then not to be used.
   bool factor(const Matrix& H) {
-    if constexpr (N == 4) {
-      return factor4(H);
-    }
+    if constexpr (N == 4) return factor4(H);
     for (int j = 0; j < N; ++j) {
       Vector v = Vector::Zero();  // v_k = L(j, k) D_k, k < j
       double dj = H(j, j);
@@ -41,6 +39,46 @@ struct Ldlt {
     return true;
   }
 
+  // The solves act on the rows of a right-hand side B (N x M), which is passed as its transpose
+  // Bt (M x N, column i being row i of B): each step is then one operation on a contiguous column.
+  // Bt <- (L^{-1} B)^T.
+  template <class Derived>
+  void forward(Eigen::MatrixBase<Derived>& bt) const {
+    for (int i = 1; i < N; ++i) {
+      for (int k = 0; k < i; ++k) bt.col(i) -= L(i, k) * bt.col(k);
+    }
+  }
+  // Bt <- (D^{-1} B)^T.
+  template <class Derived>
+  void scale(Eigen::MatrixBase<Derived>& bt) const {
+    for (int i = 0; i < N; ++i) bt.col(i) *= inv_d[i];
+  }
+  // Bt <- (L^{-T} B)^T.
+  template <class Derived>
+  void backward(Eigen::MatrixBase<Derived>& bt) const {
+    for (int i = N - 2; i >= 0; --i) {
+      for (int k = i + 1; k < N; ++k) bt.col(i) -= L(k, i) * bt.col(k);
+    }
+  }
+
+  // H^{-1} b.
+  Vector solve(const Vector& b) const {
+    Eigen::Matrix<double, 1, N> bt = b.transpose();
+    forward(bt);
+    scale(bt);
+    backward(bt);
+    return bt.transpose();
+  }
+  // H^{-1}, for checks and callers outside the solver (which never forms it).
+  Matrix inverse() const {
+    Matrix it = Matrix::Identity();  // symmetric: its transpose is itself
+    forward(it);
+    scale(it);
+    backward(it);
+    return it.transpose();
+  }
+
+ private:
   // N = 4 (the paper's robot) on named scalars, the same operations in the same order as the loops:
   // the compiler keeps them in registers instead of storing each into the factor and reading it
   // back on the chain.
@@ -84,45 +122,6 @@ struct Ldlt {
     d << d0, d1, d2, d3;
     inv_d << e0, e1, e2, 1.0 / d3;
     return true;
-  }
-
-  // The solves act on the rows of a right-hand side B (N x M), which is passed as its transpose
-  // Bt (M x N, column i being row i of B): each step is then one operation on a contiguous column.
-  // Bt <- (L^{-1} B)^T.
-  template <class Derived>
-  void forward(Eigen::MatrixBase<Derived>& bt) const {
-    for (int i = 1; i < N; ++i) {
-      for (int k = 0; k < i; ++k) bt.col(i) -= L(i, k) * bt.col(k);
-    }
-  }
-  // Bt <- (D^{-1} B)^T.
-  template <class Derived>
-  void scale(Eigen::MatrixBase<Derived>& bt) const {
-    for (int i = 0; i < N; ++i) bt.col(i) *= inv_d[i];
-  }
-  // Bt <- (L^{-T} B)^T.
-  template <class Derived>
-  void backward(Eigen::MatrixBase<Derived>& bt) const {
-    for (int i = N - 2; i >= 0; --i) {
-      for (int k = i + 1; k < N; ++k) bt.col(i) -= L(k, i) * bt.col(k);
-    }
-  }
-
-  // H^{-1} b.
-  Vector solve(const Vector& b) const {
-    Eigen::Matrix<double, 1, N> bt = b.transpose();
-    forward(bt);
-    scale(bt);
-    backward(bt);
-    return bt.transpose();
-  }
-  // H^{-1}, for checks and callers outside the solver (which never forms it).
-  Matrix inverse() const {
-    Matrix it = Matrix::Identity();  // symmetric: its transpose is itself
-    forward(it);
-    scale(it);
-    backward(it);
-    return it.transpose();
   }
 };
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planning/model/force_inline.hpp"
+
 // Each stage of the batch step is one loop over the lanes, vectorised as written (-fopenmp-simd,
 // planning/CMakeLists.txt) instead of being unrolled by GCC into scalar code first. clang's loop
 // vectorizer runs before its unroller and needs no hint; given one it cannot honour (at -O1, the
@@ -18,10 +20,8 @@
 // __builtin_cpu_supports); elsewhere the baseline kernel alone.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define BC_HAVE_AVX2_KERNEL 1
-#define BC_BATCH_INLINE __attribute__((always_inline)) inline
 #else
 #define BC_HAVE_AVX2_KERNEL 0
-#define BC_BATCH_INLINE inline
 #endif
 
 namespace bc {
@@ -225,7 +225,7 @@ int BalloonModel::surfaces_near(const Vec2& p, double range, BalloonSurface* out
 // std::min and std::max define them, NaN included. sqrt vectorises because this file is compiled
 // with -fno-math-errno (planning/CMakeLists.txt).
 template <int C>
-BC_BATCH_INLINE void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, const double* phi,
+BC_FORCE_INLINE void BalloonModel::step_chunk(double* x, double* y, double* vx, double* vy, const double* phi,
                                               int m, int ticks) const {
   const WindField& f = field_;
   const double soft = f.softening, wc = f.w_central, wo = f.w_obstacles, mu = f.friction, dt = dt_;

@@ -48,11 +48,10 @@ TEST(IlqrValueUpdate, MatchesTheDenseFormsOnTheFreeSet) {
     ASSERT_TRUE(qp.ok());
     const Vec4 k = qp.x;
 
-    Eigen::Matrix<double, nx, nu> y, kt;
     Eigen::Matrix<double, nu, nx> K;
     Vec8 Vx;
     Mat8 Vxx;
-    ilqr_detail::gain_and_value<D>(q, k, qp, mu, y, kt, K, Vx, Vxx);
+    ilqr_detail::gain_and_value<D>(q, k, qp, mu, K, Vx, Vxx);
 
     // The dense forms, from the free set by index.
     std::vector<int> free;
