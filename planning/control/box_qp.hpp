@@ -2,11 +2,19 @@
 // The box-constrained QP at each node of the control-limited backward pass (Tassa, Mansard and
 // Todorov, "Control-Limited Differential Dynamic Programming", ICRA 2014, Algorithm 1):
 //   min_x 0.5 x^T H x + g^T x   s.t.  lower <= x <= upper
-// solved by a projected Newton method: Newton steps on the free dimensions, a projected Armijo line
-// search, and the clamped set recomputed from the gradient at every iteration. Any fixed size N (the
-// robot's control size). The free subspace is solved through an L D L^T factor (ldlt.hpp) of H with
-// the clamped rows and columns replaced by the identity; the result keeps that factor, from which
-// the backward pass takes its feedback gain. Nothing is allocated and no dynamic sizes appear.
+// Three ways in, cheapest first:
+// - the unconstrained Newton step, when it lies inside the box (most nodes);
+// - else, with H positive definite, a primal-dual active set method from that step (Hintermueller,
+//   Ito and Kunisch, SIAM J. Optim. 13(3), 2002): clamp the coordinates it leaves the box by, solve the
+//   rest exactly, release a clamped coordinate whose gradient points into the box, clamp a free one
+//   that leaves it, until nothing changes (the KKT point, so the unique minimiser);
+// - else, or if the active set keeps changing, the projected Newton method of Tassa et al.: Newton
+//   steps on the free dimensions, a projected Armijo line search, and the clamped set recomputed from
+//   the gradient at every iteration, from the warm start.
+// Any fixed size N (the robot's control size). The free subspace is solved through an L D L^T factor
+// (ldlt.hpp) of H with the clamped rows and columns replaced by the identity; the result keeps that
+// factor, from which the backward pass takes its feedback gain. Nothing is allocated and no dynamic
+// sizes appear.
 #include <Eigen/Core>
 #include <cmath>
 
@@ -15,6 +23,9 @@
 namespace bc {
 
 struct BoxQpSettings {
+  // Rounds of the active set method before it gives way to projected Newton; 0: projected Newton
+  // only. It ends in 1-3 rounds at 97 % of the nodes it sees (docs/benchmarks.md).
+  int active_set_rounds = 8;
   int max_iterations = 100;           // projected Newton iterations
   double min_gradient = 1.0e-10;      // stop when the free gradient's norm is below, units of g
   double min_relative_improvement = 1.0e-12;  // stop when the objective improves by less, relative
@@ -44,7 +55,7 @@ struct BoxQpResult {
   // zero on the others, as the feedback gain K = -H_ff^{-1} Q_ux,f needs. Valid unless status is
   // kNotPositiveDefinite.
   Ldlt<N> factor;
-  int iterations = 0;
+  int iterations = 0;  // 1 for the Newton step; the active set's rounds; projected Newton's iterations
   bool ok() const { return status != BoxQpStatus::kNotPositiveDefinite; }
   // H_ff^{-1} padded with zeros on the clamped rows and columns (for checks: the solver never forms it).
   Matrix free_inverse() const { return factor.inverse().cwiseProduct(free * free.transpose()); }
@@ -87,6 +98,65 @@ bool factor_free(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doubl
   return factor.factor(Hm);
 }
 
+// The primal-dual active set method from the unconstrained minimiser `newton` (outside the box),
+// with out.factor holding the factor of all of H. True when it reached the KKT point within
+// settings.active_set_rounds; out then holds the solution, its free set and the factor on it. False
+// when the set still changed on the last round, or a free block was not positive definite
+// (impossible for H positive definite, checked anyway); out.factor is then spent.
+template <int N>
+bool active_set(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& g,
+                const Eigen::Matrix<double, N, 1>& lower, const Eigen::Matrix<double, N, 1>& upper,
+                const Eigen::Matrix<double, N, 1>& newton, const BoxQpSettings& settings, BoxQpResult<N>& out) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  // f: 1 free, 0 clamped; bound: the value a clamped coordinate is held at.
+  Vector f = Vector::Ones(), bound = Vector::Zero();
+  for (int i = 0; i < N; ++i) {
+    if (newton[i] < lower[i]) {
+      f[i] = 0.0;
+      bound[i] = lower[i];
+    } else if (newton[i] > upper[i]) {
+      f[i] = 0.0;
+      bound[i] = upper[i];
+    }
+  }
+  Vector factored = Vector::Ones();
+  for (int round = 1; round <= settings.active_set_rounds; ++round) {
+    if (f != factored) {
+      if (!factor_free<N>(H, f, out.factor)) return false;
+      factored = f;
+    }
+    // The minimiser with the clamped coordinates held: H_ff x_f = -(g + H x_c)_f. The factor is the
+    // identity on the clamped rows, where the right-hand side is zero.
+    const Vector x_clamped = bound.cwiseProduct(Vector::Ones() - f);
+    const Vector x = out.factor.solve(-(g + H * x_clamped).cwiseProduct(f)).cwiseProduct(f) + x_clamped;
+    const Vector grad = g + H * x;
+    bool changed = false;
+    for (int i = 0; i < N; ++i) {
+      if (f[i] == 1.0) {
+        if (x[i] < lower[i] || x[i] > upper[i]) {  // leaves the box: clamp it where it left
+          f[i] = 0.0;
+          bound[i] = x[i] < lower[i] ? lower[i] : upper[i];
+          changed = true;
+        }
+      } else if ((bound[i] == lower[i] && grad[i] < 0.0) || (bound[i] == upper[i] && grad[i] > 0.0)) {
+        f[i] = 1.0;  // the gradient pulls it into the box: release it
+        changed = true;
+      }
+    }
+    if (changed) continue;
+    out.x = x;
+    out.iterations = round;
+    out.status = BoxQpStatus::kConverged;
+    // A clamped coordinate with a gradient of exactly zero counts as free, as in projected Newton.
+    out.free = free_mask<N>(x, grad, lower, upper);
+    if (out.free != factored && !factor_free<N>(H, out.free, out.factor)) {
+      out.status = BoxQpStatus::kNotPositiveDefinite;
+    }
+    return true;
+  }
+  return false;
+}
+
 }  // namespace box_qp_detail
 
 template <int N>
@@ -98,7 +168,7 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
   using box_qp_detail::factor_free;
   // Most nodes of a solve have the unconstrained minimiser -H^{-1} g inside the box: it is then the
   // box's minimiser too, found with one factorisation and no search (H positive definite).
-  const bool factored_all = out.factor.factor(H);
+  bool factored_all = out.factor.factor(H);
   if (factored_all) {
     const Vector newton = -out.factor.solve(g);
     if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
@@ -108,6 +178,9 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
       out.status = BoxQpStatus::kConverged;
       return;
     }
+    if (box_qp_detail::active_set<N>(H, g, lower, upper, newton, settings, out)) return;
+    // Projected Newton below starts from the factor of all of H, which the active set spent.
+    if (settings.active_set_rounds > 0) factored_all = out.factor.factor(H);
   }
   const auto objective = [&](const Vector& v) { return v.dot(g) + 0.5 * v.dot(H * v); };
   Vector x = x0.cwiseMax(lower).cwiseMin(upper);

@@ -8,7 +8,8 @@
 // Solver: iLQR (Li and Todorov 2004) with the control limits inside the backward pass, as in
 // control-limited DDP (Tassa, Mansard and Todorov, ICRA 2014): at each node the box-QP
 //   min_du 0.5 du^T Quu du + Qu^T du   s.t.  lower - u <= du <= upper - u
-// is solved by projected Newton (box_qp.hpp) and the feedback gain acts on the free dimensions only
+// is solved exactly (box_qp.hpp: the Newton step, an active set method, projected Newton as the last
+// resort) and the feedback gain acts on the free dimensions only
 // (the clamped rows of K are zero), through the box-QP's L D L^T factor (ldlt.hpp).
 // Levenberg-Marquardt regularisation Quu + mu I, raised when a backward pass or a line search fails
 // and lowered after a success; a backtracking line search on alpha = 1, 1/2, 1/4, ... that accepts

@@ -62,6 +62,24 @@ Mat4 random_spd(Rng& rng) {
   return M * M.transpose() + 0.05 * Mat4::Identity();
 }
 
+// A random strictly convex box QP: g in [-3, 3], the box around 0 within [-1, 1], and a warm start
+// in [-x0_range, x0_range] (outside the box too: it is projected first).
+struct RandomBoxQp {
+  Mat4 H;
+  Vec4 g, lo, hi, x0;
+};
+RandomBoxQp random_box_qp(Rng& rng, double x0_range) {
+  RandomBoxQp q;
+  q.H = random_spd(rng);
+  for (int i = 0; i < 4; ++i) {
+    q.g[i] = rng.uniform(-3.0, 3.0);
+    q.lo[i] = rng.uniform(-1.0, 0.0);
+    q.hi[i] = rng.uniform(0.0, 1.0);
+    q.x0[i] = rng.uniform(-x0_range, x0_range);
+  }
+  return q;
+}
+
 TEST(BoxQp, FarBoundsGiveTheNewtonStep) {
   Rng rng(11);
   const Mat4 H = random_spd(rng);
@@ -79,14 +97,7 @@ TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
   Rng rng(2024);
   int with_clamps = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    const Mat4 H = random_spd(rng);
-    Vec4 g, lo, hi, x0;
-    for (int i = 0; i < 4; ++i) {
-      g[i] = rng.uniform(-3.0, 3.0);
-      lo[i] = rng.uniform(-1.0, 0.0);
-      hi[i] = rng.uniform(0.0, 1.0);
-      x0[i] = rng.uniform(-2.0, 2.0);  // infeasible warm starts are projected first
-    }
+    const auto [H, g, lo, hi, x0] = random_box_qp(rng, 2.0);
     BoxQpResult<4> r;
     solve_box_qp<4>(H, g, lo, hi, x0, BoxQpSettings{}, r);
     ASSERT_TRUE(r.ok()) << "trial " << trial;
@@ -123,6 +134,53 @@ TEST(BoxQp, RandomProblemsMatchBruteForceAndKkt) {
     EXPECT_LT((r.free_inverse() - expected_inverse).norm(), 1e-8 * (1.0 + expected_inverse.norm()));
   }
   EXPECT_GT(with_clamps, 150);  // the bounds were active in most trials, so the test bites
+}
+
+// The nodes off the fast path go through the active set method; with active_set_rounds = 0 the same
+// problems go through projected Newton alone. Both must reach the brute-force minimiser, and a cap
+// of one round, which leaves the active set unfinished where it needs more, must fall back to
+// projected Newton and reach it too.
+TEST(BoxQp, ActiveSetAndProjectedNewtonReachTheSameMinimiser) {
+  Rng rng(77);
+  BoxQpSettings active, newton_only, one_round;
+  newton_only.active_set_rounds = 0;
+  one_round.active_set_rounds = 1;
+  int off_fast_path = 0, several_rounds = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto [H, g, lo, hi, x0] = random_box_qp(rng, 1.0);
+    const Vec4 newton = -H.inverse() * g;
+    if ((newton.array() >= lo.array()).all() && (newton.array() <= hi.array()).all()) continue;
+    ++off_fast_path;
+    const Vec4 expected = brute_force(H, g, lo, hi);
+    BoxQpResult<4> a, p, c;
+    solve_box_qp<4>(H, g, lo, hi, x0, active, a);
+    solve_box_qp<4>(H, g, lo, hi, x0, newton_only, p);
+    solve_box_qp<4>(H, g, lo, hi, x0, one_round, c);
+    ASSERT_TRUE(a.ok() && p.ok() && c.ok()) << "trial " << trial;
+    EXPECT_LT((a.x - expected).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LT((p.x - expected).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+    EXPECT_LT((c.x - expected).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+    EXPECT_EQ(a.free, p.free) << "trial " << trial;
+    EXPECT_EQ(a.free, c.free) << "trial " << trial;
+    EXPECT_LT((a.free_inverse() - p.free_inverse()).norm(), 1e-8 * (1.0 + p.free_inverse().norm()));
+    EXPECT_LE(a.iterations, active.active_set_rounds) << "trial " << trial;
+    if (a.iterations > 1) ++several_rounds;
+  }
+  EXPECT_GT(off_fast_path, 200);
+  EXPECT_GT(several_rounds, 20);  // the one-round cap fell back to projected Newton this often
+}
+
+// A hand-worked case: H = I, so each coordinate is its own problem, min 0.5 x^2 + g x on [lo, hi],
+// solved by x = clamp(-g). The active set ends in one round at the clamped Newton point.
+TEST(BoxQp, DiagonalProblemEndsInOneRoundAtTheClampedNewtonPoint) {
+  const Vec4 g(2.0, -3.0, 0.25, -0.5);
+  const Vec4 lo = Vec4::Constant(-1.0), hi = Vec4::Constant(1.0);
+  BoxQpResult<4> r;
+  solve_box_qp<4>(Mat4::Identity(), g, lo, hi, Vec4::Zero(), BoxQpSettings{}, r);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.x, Vec4(-1.0, 1.0, -0.25, 0.5));
+  EXPECT_EQ(r.free, Vec4(0.0, 0.0, 1.0, 1.0));
+  EXPECT_EQ(r.iterations, 1);
 }
 
 TEST(BoxQp, IndefiniteFreeBlockIsReported) {
