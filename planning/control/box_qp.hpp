@@ -98,6 +98,18 @@ bool factor_free(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doubl
   return factor.factor(Hm);
 }
 
+// Ends a solve at its solution x, with the gradient there: the free set of x and the factor on it,
+// which the feedback gain needs (refactored unless `factored` is that set already).
+template <int N>
+void settle(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double, N, 1>& x,
+            const Eigen::Matrix<double, N, 1>& grad, const Eigen::Matrix<double, N, 1>& lower,
+            const Eigen::Matrix<double, N, 1>& upper, const Eigen::Matrix<double, N, 1>& factored,
+            BoxQpResult<N>& out) {
+  out.x = x;
+  out.free = free_mask<N>(x, grad, lower, upper);
+  if (out.free != factored && !factor_free<N>(H, out.free, out.factor)) out.status = BoxQpStatus::kNotPositiveDefinite;
+}
+
 // The primal-dual active set method from the unconstrained minimiser `newton` (outside the box),
 // with out.factor holding the factor of all of H. True when it reached the KKT point within
 // settings.active_set_rounds; out then holds the solution, its free set and the factor on it. False
@@ -144,14 +156,10 @@ bool active_set(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<double
       }
     }
     if (changed) continue;
-    out.x = x;
     out.iterations = round;
     out.status = BoxQpStatus::kConverged;
     // A clamped coordinate with a gradient of exactly zero counts as free, as in projected Newton.
-    out.free = free_mask<N>(x, grad, lower, upper);
-    if (out.free != factored && !factor_free<N>(H, out.free, out.factor)) {
-      out.status = BoxQpStatus::kNotPositiveDefinite;
-    }
+    settle<N>(H, x, grad, lower, upper, factored, out);
     return true;
   }
   return false;
@@ -164,12 +172,11 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
                   const Eigen::Matrix<double, N, 1>& lower, const Eigen::Matrix<double, N, 1>& upper,
                   const Eigen::Matrix<double, N, 1>& x0, const BoxQpSettings& settings, BoxQpResult<N>& out) {
   using Vector = Eigen::Matrix<double, N, 1>;
-  using box_qp_detail::free_mask;
   using box_qp_detail::factor_free;
+  using box_qp_detail::free_mask;
   // Most nodes of a solve have the unconstrained minimiser -H^{-1} g inside the box: it is then the
   // box's minimiser too, found with one factorisation and no search (H positive definite).
-  bool factored_all = out.factor.factor(H);
-  if (factored_all) {
+  if (out.factor.factor(H)) {
     const Vector newton = -out.factor.solve(g);
     if ((newton.array() >= lower.array()).all() && (newton.array() <= upper.array()).all()) {
       out.x = newton;
@@ -179,15 +186,14 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
       return;
     }
     if (box_qp_detail::active_set<N>(H, g, lower, upper, newton, settings, out)) return;
-    // Projected Newton below starts from the factor of all of H, which the active set spent.
-    if (settings.active_set_rounds > 0) factored_all = out.factor.factor(H);
   }
   const auto objective = [&](const Vector& v) { return v.dot(g) + 0.5 * v.dot(H * v); };
   Vector x = x0.cwiseMax(lower).cwiseMin(upper);
   double value = objective(x);
   double old_value = value;
-  // The free set out.factor holds (-1: none yet).
-  Vector factored_free = factored_all ? Vector::Ones() : Vector::Constant(-1.0);
+  // The free set out.factor holds: none known, as the active set has spent the factor of all of H
+  // (or H is not positive definite).
+  Vector factored_free = Vector::Constant(-1.0);
   out.status = BoxQpStatus::kIterationLimit;
   out.iterations = 0;
 
@@ -246,11 +252,7 @@ void solve_box_qp(const Eigen::Matrix<double, N, N>& H, const Eigen::Matrix<doub
     ++out.iterations;
   }
 
-  out.x = x;
-  // The feedback gain needs the factor on the free set of the final point.
-  const Vector f = free_mask<N>(x, g + H * x, lower, upper);
-  out.free = f;
-  if (f != factored_free && !factor_free<N>(H, f, out.factor)) out.status = BoxQpStatus::kNotPositiveDefinite;
+  box_qp_detail::settle<N>(H, x, g + H * x, lower, upper, factored_free, out);
 }
 
 }  // namespace bc
