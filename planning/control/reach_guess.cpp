@@ -11,8 +11,8 @@ namespace {
 
 // Minimum-energy controls of the scalar double integrator v(t+1) = v + dt u, q(t+1) = q + dt v(t+1)
 // from (q0, v0) over n ticks subject to up to three linear equalities, each q(k) = value or
-// v(k) = value: u = C^T (C C^T)^{-1} (d - free response). Adds u(t) * dir to out[t], dir being the
-// axis in command space (a joint, or a direction of the base).
+// v(k) = value: u = C^T (C C^T)^{-1} (d - free response). Adds u(t) * dir to out[first + t], dir
+// being the axis in command space (a joint, or a direction of the base).
 struct Equality {
   int tick;       // k, 1..n
   bool velocity;  // v(k) instead of q(k)
@@ -20,7 +20,7 @@ struct Equality {
 };
 
 void add_min_energy(int n, double dt, double q0, double v0, const Equality* eq, int m, const Vec4& dir,
-                    std::vector<Vec4>& out) {
+                    std::vector<Vec4>& out, int first = 0) {
   // Row i of C at tick t: q(k) depends on u(t), t < k, by dt^2 (k - t); v(k) by dt.
   const auto coeff = [&](const Equality& e, int t) {
     if (t >= e.tick) return 0.0;
@@ -45,7 +45,7 @@ void add_min_energy(int n, double dt, double q0, double v0, const Equality* eq, 
   for (int t = 0; t < n; ++t) {
     double u = 0.0;
     for (int i = 0; i < m; ++i) u += coeff(eq[i], t) * y[i];
-    out[static_cast<std::size_t>(t)] += u * dir;
+    out[static_cast<std::size_t>(first + t)] += u * dir;
   }
 }
 
@@ -148,21 +148,35 @@ void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0,
     psi = std::atan2(to_goal.y(), to_goal.x()) - std::atan2(local.y(), local.x());
     target = goal - rotate(psi, local);
   }
-  const double distance = (target - p0).dot(Vec2(std::cos(psi), std::sin(psi)));
-  // The turn, the short way unless offset asks for a side.
+  // The turn, the short way unless offset asks for a side, to rest at tick k: the shortest minimum-
+  // energy turn whose peak acceleration (6 turn / tau^2 from rest to rest) is half the turning limit,
+  // tau = sqrt(12 |turn| / max_turn_accel), 1.8 s for a quarter turn, and at most half the horizon.
+  // Not over half the horizon always: the guess is made again at every multi-start, so a base that
+  // always turns over half of what is left sets off ever later.
   constexpr double kPi = 3.14159265358979323846;
   double turn = std::remainder(psi - x0[dx::kHeading], 2.0 * kPi);
   if (offset > 0.0 && turn < 0.0) turn += 2.0 * kPi;
   if (offset < 0.0 && turn > 0.0) turn -= 2.0 * kPi;
   const int half = std::max(n / 2, 1);
-  const Equality turned[2] = {{half, false, turn}, {half, true, 0.0}};
+  // As a double first: a turning limit of 0 gives an infinite tau, a NaN turn a NaN one (then: half).
+  const double ticks = std::ceil(std::sqrt(12.0 * std::abs(turn) / p.max_turn_accel) / dt);
+  const int k = ticks < half ? std::max(static_cast<int>(ticks), 1) : half;
+  const Equality turned[2] = {{k, false, turn}, {k, true, 0.0}};
   add_min_energy(n, dt, 0.0, x0[dx::kTurnRate], turned, 2, Vec4(0.0, 1.0, 0.0, 0.0), out);
-  // Forward: no travel while turning, then the distance, to rest.
-  if (n > half) {
-    const Equality drive[3] = {{half, false, 0.0}, {n, false, distance}, stop};
-    add_min_energy(n, dt, 0.0, x0[dx::kSpeed], drive, 3, Vec4(1.0, 0.0, 0.0, 0.0), out);
-  } else {
-    add_min_energy(n, dt, 0.0, x0[dx::kSpeed], &stop, 1, Vec4(1.0, 0.0, 0.0, 0.0), out);
+  // Forward: the speed brought to rest while the base turns, then, from where the base then stands,
+  // the distance along the new heading, to rest. Not one solve over the whole horizon with no net
+  // travel by tick k: its minimum-energy answer backs the base up before k to gain speed after it, and
+  // from the start corner that drives it into the wall behind it, a guess so costly that the
+  // multi-start chose a full turn the other way instead (docs/results.md).
+  const Vec4 forward(1.0, 0.0, 0.0, 0.0);
+  const Equality rest{k, true, 0.0};
+  add_min_energy(k, dt, 0.0, x0[dx::kSpeed], &rest, 1, forward, out);
+  if (n > k) {
+    DifferentialArm::State y = x0;
+    for (int t = 0; t < k; ++t) y = robot.step(y, robot.clamp(out[static_cast<std::size_t>(t)]));
+    const double distance = (target - y.head<2>()).dot(Vec2(std::cos(psi), std::sin(psi)));
+    const Equality drive[2] = {{n - k, false, distance}, {n - k, true, 0.0}};
+    add_min_energy(n - k, dt, 0.0, y[dx::kSpeed], drive, 2, forward, out, k);
   }
   for (Vec4& u : out) u = robot.clamp(u);
 }

@@ -36,9 +36,11 @@ void reach_guess(const RobotParams& robot, const Vec8& x0, const Vec2& goal, int
 void reach_guess(const HolonomicArm& robot, const Vec8& x0, const Vec2& goal, int horizon, double offset,
                  std::vector<Vec4>& out);
 
-// The differential robot: the joints to rest as above; the base first turns (in the first half) to
-// the heading from which driving straight ends with the end effector on the goal, then drives there
-// and stops, each axis minimum-energy. offset 0 turns the short way; offset > 0 turns left
+// The differential robot: the joints to rest as above; the base first turns to the heading from
+// which driving straight ends with the end effector on the goal, in place (braking to rest while it
+// turns, in the shortest minimum-energy time within half the turning limit, at most half the
+// horizon), then drives there and stops, each axis minimum-energy. From rest it ends on the goal;
+// a base moving at x0 misses it by the part of its braking travel across the new heading. offset 0 turns the short way; offset > 0 turns left
 // (counter-clockwise), offset < 0 right, whichever way that is: the multi-start's "turn left or
 // right first".
 void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0, const Vec2& goal, int horizon,

@@ -94,7 +94,7 @@ TEST(IlqrAllocation, DifferentialSolvesAllocateNothingAfterConstruction) {
   cost.goal().set_goal(goal);
   cost.moving_disc().set(balloon, 0.475, 5000.0, 0.195);
   reach_guess(robot, x, goal, N, 0.5, guess);
-  solver.solve(x, N, none);  // the first solve too
+  const int first_iterations = solver.solve(x, N, none).iterations;  // the first solve too
   solver.solve(x, N, guess);
   solver.solve_multistart(x, N, none, 3, 5, [&](int i, std::vector<Vec4>& out) {
     reach_guess(robot, x, goal, N, i == 0 ? 0.0 : (i == 1 ? 0.8 : -0.8), out);
@@ -109,7 +109,9 @@ TEST(IlqrAllocation, DifferentialSolvesAllocateNothingAfterConstruction) {
   const long during = g_allocations.load() - before;
   EXPECT_EQ(during, 0);
   EXPECT_FALSE(solver.result().failed);
-  EXPECT_GT(solver.result().iterations, 0);
+  // The solves did work: the one from zero controls iterated (the warm-started ones of the loop may
+  // start converged).
+  EXPECT_GT(first_iterations, 0);
 }
 
 }  // namespace
