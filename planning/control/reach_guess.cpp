@@ -109,23 +109,41 @@ double multistart_offset(const MultiStartSettings& m, int candidate) {
 }
 
 void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0, const Vec2& goal, int horizon,
-                 double offset, std::vector<Vec4>& out) {
+                 double offset, std::vector<Vec4>& out, double extension) {
   const int n = std::max(horizon, 0);
   out.resize(static_cast<std::size_t>(n));
   for (Vec4& u : out) u.setZero();
   if (n == 0) return;
   const double dt = robot.dt();
   const Equality stop{n, true, 0.0};
-  // Joints: to rest, each in its own axis (controls 2 and 3, as for the holonomic robot).
-  for (int j = 0; j < 2; ++j) {
-    Vec4 dir = Vec4::Zero();
-    dir[2 + j] = 1.0;
-    add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], &stop, 1, dir, out);
+  const RobotParams& p = robot.params();
+  // Joints: each in its own axis (controls 2 and 3), to rest where they are, or at the configuration
+  // that holds the end effector `extension` ahead of the base: the elbow on the side it is on now,
+  // the shoulder the nearest turn to where it is.
+  if (extension > 0.0) {
+    const double l1 = p.links[0], l2 = p.links[1];
+    const double c2 = std::clamp((extension * extension - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
+    const double theta2 = std::copysign(std::acos(c2), x0[dx::kTheta2]);
+    constexpr double kTwoPi = 6.28318530717958647692;
+    double theta1 = -std::atan2(l2 * std::sin(theta2), l1 + l2 * std::cos(theta2));
+    theta1 += kTwoPi * std::round((x0[dx::kTheta1] - theta1) / kTwoPi);
+    const double target[2] = {theta1, theta2};
+    for (int j = 0; j < 2; ++j) {
+      Vec4 dir = Vec4::Zero();
+      dir[2 + j] = 1.0;
+      const Equality to[2] = {{n, false, target[j] - x0[dx::kTheta1 + j]}, stop};
+      add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], to, 2, dir, out);
+    }
+  } else {
+    for (int j = 0; j < 2; ++j) {
+      Vec4 dir = Vec4::Zero();
+      dir[2 + j] = 1.0;
+      add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], &stop, 1, dir, out);
+    }
   }
   DifferentialArm::State x = x0;
   for (int t = 0; t < n; ++t) x = robot.step(x, out[static_cast<std::size_t>(t)]);
   // The arm as it will be, in the base's frame: FK_E - p_R = R(psi) local.
-  const RobotParams& p = robot.params();
   const double t1 = x[dx::kTheta1], t12 = x[dx::kTheta1] + x[dx::kTheta2];
   const Vec2 local = p.links[0] * Vec2(std::cos(t1), std::sin(t1)) + p.links[1] * Vec2(std::cos(t12), std::sin(t12));
   const Vec2 p0 = x0.head<2>();

@@ -36,7 +36,10 @@ void reach_guess(const RobotParams& robot, const Vec8& x0, const Vec2& goal, int
 void reach_guess(const HolonomicArm& robot, const Vec8& x0, const Vec2& goal, int horizon, double offset,
                  std::vector<Vec4>& out);
 
-// The differential robot: the joints to rest as above; the base first turns to the heading from
+// The differential robot: the joints to rest as above, or, with extension > 0, to rest at the
+// configuration that holds the end effector `extension` m straight ahead of the base (the planners
+// pass the cost's bound on the extension at T, ArmCostSettings::reach_max: a guess that ends with the
+// arm folded puts the base where the balloon will be); the base first turns to the heading from
 // which driving straight ends with the end effector on the goal, in place (braking to rest while it
 // turns, in the shortest minimum-energy time within half the turning limit, at most half the
 // horizon), then drives there and stops, each axis minimum-energy. From rest it ends on the goal;
@@ -44,7 +47,7 @@ void reach_guess(const HolonomicArm& robot, const Vec8& x0, const Vec2& goal, in
 // (counter-clockwise), offset < 0 right, whichever way that is: the multi-start's "turn left or
 // right first".
 void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0, const Vec2& goal, int horizon,
-                 double offset, std::vector<Vec4>& out);
+                 double offset, std::vector<Vec4>& out, double extension = 0.0);
 
 // The controls that stop the robot from x as fast as the limits allow: per axis the largest
 // deceleration, until its rate is zero (both robots' rates are the last kControls entries of the

@@ -79,7 +79,14 @@ typename GoalReacher<Robot>::Control GoalReacher<Robot>::act(int tick, const Sta
   MultiStartSettings multistart = settings_.multistart;
   if (end) multistart.detours = settings_.end_detours;
   const auto guess = [&](int i, std::vector<Control>& out) {
-    reach_guess(robot_, x, goal, horizon, multistart_offset(multistart, i), out);
+    if constexpr (Robot::kDrive == Drive::kDifferential) {
+      // The arm unfolded to the cost's bound: a base driven to a folded arm's target would stand
+      // where the balloon is predicted at T, against the moving disc's hinge, and a few iterations
+      // from there found no plan (docs/results.md).
+      reach_guess(robot_, x, goal, horizon, multistart_offset(multistart, i), out, settings_.cost.reach_max);
+    } else {
+      reach_guess(robot_, x, goal, horizon, multistart_offset(multistart, i), out);
+    }
   };
   const IlqrResult& r =
       restart ? solver_->solve_multistart(x, horizon, plan_, multistart_candidates(multistart),

@@ -1,6 +1,7 @@
 // The differential robot's reach guess (reach_guess.hpp), rolled out through the model's own step:
-// it turns in place, then drives forward onto the goal, and never backs the base up (a guess that
-// reverses first drives a base that starts in a corner into the wall behind it).
+// it turns in place, then drives forward onto the goal, never backs the base up (a guess that
+// reverses first drives a base that starts in a corner into the wall behind it), and unfolds the arm
+// to the extension it is given.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -94,6 +95,30 @@ TEST(ReachGuess, DifferentialBaseMovingTowardsAWallBrakesWithoutBackingUp) {
     // most that travel (its part across the new heading), which the solve then corrects.
     EXPECT_LT((robot.end_effector(r.x.back()) - goal).norm(), braking_travel) << "offset " << offset;
   }
+}
+
+TEST(ReachGuess, DifferentialArmUnfoldsToTheGivenExtensionStraightAheadOfTheBase) {
+  const DifferentialArm robot = make_robot();
+  const DifferentialArm::State x0 = robot.start_state();  // the arm folded: theta2 = 2.8
+  const Vec2 goal(3.5, 2.0);
+  constexpr int N = 60;
+  constexpr double kExtension = 0.6;
+  std::vector<Vec4> u;
+  reach_guess(robot, x0, goal, N, 0.0, u, kExtension);
+  const Rollout r = roll_out(robot, x0, u);
+  const DifferentialArm::State& xN = r.x.back();
+  // The law of cosines for the elbow: |FK_E - p_R|^2 = l1^2 + l2^2 + 2 l1 l2 cos theta2.
+  const Vec2 arm = robot.end_effector(xN) - robot.base(xN);
+  EXPECT_NEAR(arm.norm(), kExtension, 1e-9);
+  EXPECT_NEAR(std::cos(xN[dx::kTheta2]), (kExtension * kExtension - 0.5) / 0.5, 1e-9);
+  EXPECT_GT(xN[dx::kTheta2], 0.0);  // the elbow stays on the side it started on
+  // Straight ahead: no part of the arm's reach across the heading.
+  const double psi = xN[dx::kHeading];
+  EXPECT_NEAR(-std::sin(psi) * arm.x() + std::cos(psi) * arm.y(), 0.0, 1e-9);
+  EXPECT_GT(std::cos(psi) * arm.x() + std::sin(psi) * arm.y(), 0.0);
+  // And the end effector on the goal, everything at rest.
+  EXPECT_LT((robot.end_effector(xN) - goal).norm(), 1e-3);
+  EXPECT_LT(xN.tail<4>().norm(), 1e-9);
 }
 
 }  // namespace
