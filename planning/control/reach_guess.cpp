@@ -117,29 +117,26 @@ void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0,
   const double dt = robot.dt();
   const Equality stop{n, true, 0.0};
   const RobotParams& p = robot.params();
+  constexpr double kPi = 3.14159265358979323846;
   // Joints: each in its own axis (controls 2 and 3), to rest where they are, or at the configuration
   // that holds the end effector `extension` ahead of the base: the elbow on the side it is on now,
   // the shoulder the nearest turn to where it is.
+  double joint_target[2] = {0.0, 0.0};  // displacements from x0, with extension > 0
   if (extension > 0.0) {
     const double l1 = p.links[0], l2 = p.links[1];
     const double c2 = std::clamp((extension * extension - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
     const double theta2 = std::copysign(std::acos(c2), x0[dx::kTheta2]);
-    constexpr double kTwoPi = 6.28318530717958647692;
     double theta1 = -std::atan2(l2 * std::sin(theta2), l1 + l2 * std::cos(theta2));
-    theta1 += kTwoPi * std::round((x0[dx::kTheta1] - theta1) / kTwoPi);
-    const double target[2] = {theta1, theta2};
-    for (int j = 0; j < 2; ++j) {
-      Vec4 dir = Vec4::Zero();
-      dir[2 + j] = 1.0;
-      const Equality to[2] = {{n, false, target[j] - x0[dx::kTheta1 + j]}, stop};
-      add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], to, 2, dir, out);
-    }
-  } else {
-    for (int j = 0; j < 2; ++j) {
-      Vec4 dir = Vec4::Zero();
-      dir[2 + j] = 1.0;
-      add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], &stop, 1, dir, out);
-    }
+    theta1 += 2.0 * kPi * std::round((x0[dx::kTheta1] - theta1) / (2.0 * kPi));
+    joint_target[0] = theta1 - x0[dx::kTheta1];
+    joint_target[1] = theta2 - x0[dx::kTheta2];
+  }
+  for (int j = 0; j < 2; ++j) {
+    Vec4 dir = Vec4::Zero();
+    dir[2 + j] = 1.0;
+    const Equality to_target[2] = {{n, false, joint_target[j]}, stop};
+    const bool unfold = extension > 0.0;
+    add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], unfold ? to_target : &stop, unfold ? 2 : 1, dir, out);
   }
   DifferentialArm::State x = x0;
   for (int t = 0; t < n; ++t) x = robot.step(x, out[static_cast<std::size_t>(t)]);
@@ -171,7 +168,6 @@ void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0,
   // tau = sqrt(12 |turn| / max_turn_accel), 1.8 s for a quarter turn, and at most half the horizon.
   // Not over half the horizon always: the guess is made again at every multi-start, so a base that
   // always turns over half of what is left sets off ever later.
-  constexpr double kPi = 3.14159265358979323846;
   double turn = std::remainder(psi - x0[dx::kHeading], 2.0 * kPi);
   if (offset > 0.0 && turn < 0.0) turn += 2.0 * kPi;
   if (offset < 0.0 && turn > 0.0) turn -= 2.0 * kPi;

@@ -43,9 +43,9 @@ void reach_guess(const HolonomicArm& robot, const Vec8& x0, const Vec2& goal, in
 // which driving straight ends with the end effector on the goal, in place (braking to rest while it
 // turns, in the shortest minimum-energy time within half the turning limit, at most half the
 // horizon), then drives there and stops, each axis minimum-energy. From rest it ends on the goal;
-// a base moving at x0 misses it by the part of its braking travel across the new heading. offset 0 turns the short way; offset > 0 turns left
-// (counter-clockwise), offset < 0 right, whichever way that is: the multi-start's "turn left or
-// right first".
+// a base moving at x0 misses it by the part of its braking travel across the new heading. offset 0
+// turns the short way; offset > 0 turns left (counter-clockwise), offset < 0 right, whichever way
+// that is: the multi-start's "turn left or right first".
 void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0, const Vec2& goal, int horizon,
                  double offset, std::vector<Vec4>& out, double extension = 0.0);
 

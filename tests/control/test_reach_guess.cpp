@@ -16,14 +16,12 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Rollout {
-  std::vector<DifferentialArm::State> x;  // x[0] = x0, x[t + 1] after the control of tick t
-};
-
-Rollout roll_out(const DifferentialArm& robot, const DifferentialArm::State& x0, const std::vector<Vec4>& u) {
-  Rollout r{{x0}};
-  for (const Vec4& ut : u) r.x.push_back(robot.step(r.x.back(), ut));
-  return r;
+// The states x[0] = x0, ..., x[t + 1] after the control of tick t.
+std::vector<DifferentialArm::State> roll_out(const DifferentialArm& robot, const DifferentialArm::State& x0,
+                                             const std::vector<Vec4>& u) {
+  std::vector<DifferentialArm::State> x{x0};
+  for (const Vec4& ut : u) x.push_back(robot.step(x.back(), ut));
+  return x;
 }
 
 DifferentialArm make_robot() {
@@ -47,12 +45,12 @@ TEST(ReachGuess, DifferentialBaseTurnsInPlaceThenDrivesForwardOntoTheGoal) {
   std::vector<Vec4> u;
   reach_guess(robot, x0, goal, N, 0.0, u);
   ASSERT_EQ(static_cast<int>(u.size()), N);
-  const Rollout r = roll_out(robot, x0, u);
+  const std::vector<DifferentialArm::State> r = roll_out(robot, x0, u);
 
   // Where the turn ends: the first tick at which the base no longer turns.
   int k = 1;
-  while (k < N && std::abs(r.x[static_cast<std::size_t>(k)][dx::kTurnRate]) > 1e-9) ++k;
-  const double turn = r.x[static_cast<std::size_t>(k)][dx::kHeading] - x0[dx::kHeading];
+  while (k < N && std::abs(r[static_cast<std::size_t>(k)][dx::kTurnRate]) > 1e-9) ++k;
+  const double turn = r[static_cast<std::size_t>(k)][dx::kHeading] - x0[dx::kHeading];
   ASSERT_GT(turn, 0.1);  // a left turn of some size, the short way
   ASSERT_LT(turn, kPi / 2);
   // Its length is the closed form's for this angle, well short of half the horizon: the base sets
@@ -60,12 +58,12 @@ TEST(ReachGuess, DifferentialBaseTurnsInPlaceThenDrivesForwardOntoTheGoal) {
   EXPECT_EQ(k, turn_ticks(turn, 6.0, 0.1));
   EXPECT_LT(k, N / 2);
   for (int t = 0; t <= k; ++t) {
-    EXPECT_EQ(r.x[static_cast<std::size_t>(t)].head<2>(), x0.head<2>()) << "tick " << t;
+    EXPECT_EQ(r[static_cast<std::size_t>(t)].head<2>(), x0.head<2>()) << "tick " << t;
   }
   // Then forward only, and to rest on the goal, within the limits.
-  for (int t = 0; t <= N; ++t) EXPECT_GE(r.x[static_cast<std::size_t>(t)][dx::kSpeed], -1e-12) << "tick " << t;
+  for (int t = 0; t <= N; ++t) EXPECT_GE(r[static_cast<std::size_t>(t)][dx::kSpeed], -1e-12) << "tick " << t;
   for (const Vec4& ut : u) EXPECT_TRUE((ut.cwiseAbs().array() <= robot.control_limit().array()).all());
-  const DifferentialArm::State& xN = r.x.back();
+  const DifferentialArm::State& xN = r.back();
   EXPECT_LT(std::abs(xN[dx::kSpeed]) + std::abs(xN[dx::kTurnRate]), 1e-9);
   EXPECT_LT((robot.end_effector(xN) - goal).norm(), 1e-3) << robot.end_effector(xN).transpose();
 }
@@ -81,9 +79,9 @@ TEST(ReachGuess, DifferentialBaseMovingTowardsAWallBrakesWithoutBackingUp) {
   for (const double offset : {0.0, 0.8, -0.8}) {
     std::vector<Vec4> u;
     reach_guess(robot, x0, goal, N, offset, u);
-    const Rollout r = roll_out(robot, x0, u);
+    const std::vector<DifferentialArm::State> r = roll_out(robot, x0, u);
     double least_x = x0[dx::kBaseX];
-    for (const auto& x : r.x) {
+    for (const auto& x : r) {
       EXPECT_GE(x[dx::kSpeed], -1e-12) << "offset " << offset;
       least_x = std::min(least_x, x[dx::kBaseX]);
     }
@@ -93,7 +91,7 @@ TEST(ReachGuess, DifferentialBaseMovingTowardsAWallBrakesWithoutBackingUp) {
     EXPECT_GT(least_x, 0.5 - braking_travel) << "offset " << offset;
     // The heading is chosen from where the base started, so the end effector misses the goal by at
     // most that travel (its part across the new heading), which the solve then corrects.
-    EXPECT_LT((robot.end_effector(r.x.back()) - goal).norm(), braking_travel) << "offset " << offset;
+    EXPECT_LT((robot.end_effector(r.back()) - goal).norm(), braking_travel) << "offset " << offset;
   }
 }
 
@@ -105,8 +103,8 @@ TEST(ReachGuess, DifferentialArmUnfoldsToTheGivenExtensionStraightAheadOfTheBase
   constexpr double kExtension = 0.6;
   std::vector<Vec4> u;
   reach_guess(robot, x0, goal, N, 0.0, u, kExtension);
-  const Rollout r = roll_out(robot, x0, u);
-  const DifferentialArm::State& xN = r.x.back();
+  const std::vector<DifferentialArm::State> r = roll_out(robot, x0, u);
+  const DifferentialArm::State& xN = r.back();
   // The law of cosines for the elbow: |FK_E - p_R|^2 = l1^2 + l2^2 + 2 l1 l2 cos theta2.
   const Vec2 arm = robot.end_effector(xN) - robot.base(xN);
   EXPECT_NEAR(arm.norm(), kExtension, 1e-9);
