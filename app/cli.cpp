@@ -176,6 +176,12 @@ int run_cli(int argc, char** argv) {
   eval->add_option("--shard", shard_text, "Run only shard I of N (0-based): the trials i with i % N == I")
       ->capture_default_str()
       ->type_name("I/N");
+  std::string redraw_text;
+  CLI::Option* redraw_option =
+      eval->add_option("--redraw", redraw_text,
+                       "Redraw every episode's noise from tick K with draw D >= 1: the same episodes up to K, "
+                       "other turbulence and observation noise after it (docs/evaluation.md)")
+          ->type_name("K:D");
   eval->add_option("--json", eo.json_path, "Write the results as JSON (docs/eval-format.md)")->type_name("F.json");
   eval->add_option("--csv", eo.csv_path, "Write one row per trial and planner")->type_name("F.csv");
   eval->add_option("--table", eo.table_path, "Write the results table for a paper: Markdown (.md) or LaTeX (.tex)")
@@ -259,6 +265,14 @@ int run_cli(int argc, char** argv) {
     if (const auto e = eval::parse_shard(shard_text, eo.shard_index, eo.shard_count)) {
       std::cerr << "balloon eval: --shard: " << *e << "\n";
       return kExitBadInput;
+    }
+    if (redraw_option->count() > 0) {
+      NoiseRedraw d;
+      if (const auto e = eval::parse_redraw(redraw_text, d)) {
+        std::cerr << "balloon eval: " << *e << "\n";
+        return kExitBadInput;
+      }
+      eo.redraw = d;
     }
     if (!parse_set("balloon eval", eval_set, eo.settings)) return kExitBadInput;
     eo.progress = isatty(STDERR_FILENO) != 0;

@@ -632,6 +632,13 @@ Observation World::observe() {
 
 void World::step(const Eigen::Vector4d& u) { impl_->step(u); }
 
+void World::redraw_noise(std::uint64_t draw) {
+  Impl& w = *impl_;
+  w.observation_rng = Rng(w.seed, Stream::kObservation, draw);
+  w.dropout_rng = Rng(w.seed, Stream::kDropout, draw);
+  w.turbulence_rng = Rng(w.seed, Stream::kTurbulence, draw);
+}
+
 double World::distance() const { return impl_->distance(); }
 std::optional<int> World::caught_at() const { return impl_->caught_at; }
 const ContactCounts& World::last_contacts() const { return impl_->last_contacts; }

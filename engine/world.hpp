@@ -48,6 +48,16 @@ struct Observation {
   bool observed() const { return lost == ObservationLoss::kNone; }
 };
 
+// A what-if of an episode under other noise: the episode as it was up to tick `tick` (its
+// observation, belief, plan and command), and from the world's step of that tick on (the kick of
+// the turbulence, the observations of the ticks after it) draw `draw` >= 1 of the world's noise
+// streams (World::redraw_noise). Draws 1, 2, ... of one seed are independent futures of the same past.
+struct NoiseRedraw {
+  int tick = 0;
+  std::uint64_t draw = 1;
+  bool operator==(const NoiseRedraw& o) const { return tick == o.tick && draw == o.draw; }
+};
+
 class World {
  public:
   // Builds the scene's world. The balloon's start (if `random`), the observation noise, the
@@ -98,6 +108,12 @@ class World {
 
   // A hash of the full simulated state (bodies' floats, robot state, tick), for determinism tests.
   std::uint64_t state_hash() const;
+
+  // From now on the turbulence, the observation noise and the dropout come from draw `draw` of
+  // their streams (Rng(seed, stream, draw)): the same episode up to here, under other noise after
+  // it. The balloon's start and phi_told, drawn at construction, stay. Draw 0 restarts the
+  // original streams from their beginning, so it is no continuation of the original episode.
+  void redraw_noise(std::uint64_t draw);
 
   // Test hooks: put the balloon or the robot in a given state (zero contacts, tick unchanged).
   // set_robot throws std::invalid_argument for a state whose size is not the drive's.

@@ -40,6 +40,22 @@ std::optional<std::string> parse_shard(const std::string& text, int& index, int&
   return std::nullopt;
 }
 
+std::optional<std::string> parse_redraw(const std::string& text, NoiseRedraw& redraw) {
+  const auto colon = text.find(':');
+  const std::string bad = "--redraw: '" + text + "' is not K:D, a tick K >= 0 and a draw D >= 1 (e.g. 40:1)";
+  if (colon == std::string::npos) return bad;
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  const auto digits = [](const std::string& s, std::size_t most) {
+    return !s.empty() && s.size() <= most && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(a, 9) || !digits(b, 18)) return bad;
+  const std::uint64_t draw = std::stoull(b);
+  if (draw < 1) return bad;
+  redraw.tick = std::stoi(a);
+  redraw.draw = draw;
+  return std::nullopt;
+}
+
 std::optional<std::string> parse_planner_list(const std::string& text, std::vector<std::string>& planners) {
   std::vector<std::string> out;
   std::stringstream ss(text);
@@ -154,6 +170,11 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
       err << who << ": " << o.scene_path << ": " << one_line(e.what()) << "\n";
       return kBadInput;
     }
+  }
+  if (o.redraw && o.redraw->tick >= scene.ticks()) {
+    err << who << ": --redraw: tick " << o.redraw->tick << " is not within the scene's ticks 0.." << scene.ticks() - 1
+        << "\n";
+    return kBadInput;
   }
   if (auto p = outputs_problem(
           {{o.json_path, "json"}, {o.csv_path, "csv"}, {o.table_path, "table"}, {o.plot_path, "plot"}}, o.force)) {

@@ -47,6 +47,9 @@ namespace eval {
 
 // Parses `I/N` (0 <= I < N, decimal) for --shard; returns the problem as text, or nothing.
 std::optional<std::string> parse_shard(const std::string& text, int& index, int& count);
+// Parses `K:D` (decimal, D >= 1) for --redraw: the noise of every episode redrawn from tick K with
+// draw D; returns the problem as text, or nothing. K is checked against the scene's ticks later.
+std::optional<std::string> parse_redraw(const std::string& text, NoiseRedraw& redraw);
 // Splits a comma-separated planner list (`naive,ekf-pf`); checks each name and rejects repeats.
 std::optional<std::string> parse_planner_list(const std::string& text, std::vector<std::string>& planners);
 

@@ -21,6 +21,12 @@ std::string settings_phrase(const std::vector<SettingOverride>& v) {
   return v.empty() ? "(the defaults)" : "'" + overrides_text(v) + "'";
 }
 
+// For a message: "(redrawn from tick 40, draw 3)", or "(the seeds' own)".
+std::string redraw_phrase(const std::optional<NoiseRedraw>& d) {
+  if (!d) return "(the seeds' own)";
+  return "(redrawn from tick " + std::to_string(d->tick) + ", draw " + std::to_string(d->draw) + ")";
+}
+
 }  // namespace
 
 EvalResult merge_results(const std::vector<EvalResult>& shards, const std::vector<std::string>& names) {
@@ -45,6 +51,9 @@ EvalResult merge_results(const std::vector<EvalResult>& shards, const std::vecto
     if (sorted_text(s.settings) != sorted_text(ref.settings))
       throw std::invalid_argument(name(i) + ": planner settings " + settings_phrase(s.settings) + " differ from " +
                                   name(0) + "'s " + settings_phrase(ref.settings));
+    if (!(s.redraw == ref.redraw))
+      throw std::invalid_argument(name(i) + ": noise " + redraw_phrase(s.redraw) + " differs from " + name(0) + "'s " +
+                                  redraw_phrase(ref.redraw));
     if (s.planners != ref.planners)
       throw std::invalid_argument(name(i) + ": planners " + join(s.planners, ",") + " differ from " + name(0) + "'s " +
                                   join(ref.planners, ","));

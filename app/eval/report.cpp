@@ -31,6 +31,9 @@ std::string table_text(const EvalResult& r) {
   if (!r.merged_from.empty()) os << "; merged from " << r.merged_from.size() << " shards";
   os << "\n";
   if (!r.settings.empty()) os << settings_note(r.settings) << "\n";
+  if (r.redraw)
+    os << "noise redrawn from tick " << r.redraw->tick << " on (draw " << r.redraw->draw
+       << "): the seeds' episodes up to that tick, other turbulence and observation noise after it\n";
   if (r.interrupted) os << "INTERRUPTED: " << done << " trials completed; the numbers below are theirs\n";
   os << "\n";
 

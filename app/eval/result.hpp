@@ -95,6 +95,7 @@ struct EvalResult {
   std::vector<std::string> planners; // in the order given
   std::vector<SettingOverride> settings;  // the --set overrides every planner ran with
   int shard_index = 0, shard_count = 1;
+  std::optional<NoiseRedraw> redraw;  // every episode's noise redrawn from a tick (--redraw); none: the seeds' own
   bool interrupted = false;
   std::vector<TrialResult> detail;   // sorted by trial, then by the planners' order
   // Timing.

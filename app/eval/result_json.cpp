@@ -157,6 +157,7 @@ std::string to_json_text(const EvalResult& r) {
   j["shard"] = ojson{{"index", r.shard_index}, {"count", r.shard_count}};
   j["planner_order"] = r.planners;
   j["settings"] = ojson::parse(overrides_json(r.settings));
+  if (r.redraw) j["redraw"] = ojson{{"tick", r.redraw->tick}, {"draw", r.redraw->draw}};
   ojson planners = ojson::object();
   for (const auto& s : planner_stats(r)) planners[s.planner] = stats_json(s);
   j["planners"] = planners;
@@ -235,6 +236,16 @@ EvalResult parse_result(const std::string& text, const std::string& source) {
       r.settings.push_back({item.key(), item.value().get<double>()});
     }
     if (const auto p = overrides_problem(r.settings)) in.fail("settings", *p);
+  }
+  if (in.has("redraw") && !in.at("redraw").value().is_null()) {
+    const In redraw = in.at("redraw");
+    NoiseRedraw d;
+    d.tick = static_cast<int>(redraw.at("tick").integer(0, std::numeric_limits<int>::max()));
+    if (d.tick >= r.ticks)
+      in.fail("redraw.tick", "expected a tick within the scene's ticks 0.." + std::to_string(r.ticks - 1));
+    d.draw = redraw.at("draw").unsigned64();
+    if (d.draw == 0) in.fail("redraw.draw", "expected a draw of 1 or more (0 is the seeds' own noise)");
+    r.redraw = d;
   }
   r.jobs = static_cast<int>(in.at("jobs").integer(0, 1 << 20));
   r.wall_seconds = in.at("wall_seconds").number_or_null().value_or(0.0);

@@ -37,6 +37,7 @@ TrialResult run_one(const Scene& scene, int trial, std::uint64_t seed, const std
   eo.planner_settings = settings;
   eo.keep_particles = false;  // nobody draws them here; copying 100s of points per tick is waste
   eo.measure_time = true;
+  eo.redraw = o.redraw;
   const auto t0 = std::chrono::steady_clock::now();
   const auto policy = o.policies.find(planner);
   const EpisodeSummary s = policy != o.policies.end() ? policy->second(scene, eo) : run_episode(scene, eo);
@@ -99,6 +100,7 @@ EvalResult run_evaluation(const Scene& scene, const RunnerOptions& o, std::ostre
   r.trials = o.trials;
   r.planners = o.planners;
   r.settings = o.settings;
+  r.redraw = o.redraw;
   const PlannerSettings settings = planner_settings(o.settings);
   r.shard_index = o.shard_index;
   r.shard_count = o.shard_count;

@@ -12,6 +12,7 @@
 #include <functional>
 #include <iosfwd>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,7 @@ struct RunnerOptions {
   int jobs = 0;                      // worker threads; 0: std::thread::hardware_concurrency()
   int shard_index = 0;               // I of --shard I/N, 0-based: this run does trials i with i % N == I
   int shard_count = 1;               // N of --shard I/N
+  std::optional<NoiseRedraw> redraw; // --redraw K:D: every episode's noise redrawn from tick K (draw D)
   const std::atomic<bool>* stop = nullptr;  // raised by SIGINT: finish the episodes in flight, then stop
   // Policies of the caller's (the Python package's evaluate): the episode of a planner name found
   // here is run by its function, given the scene and the episode's options (planner name, seed,

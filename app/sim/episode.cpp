@@ -159,6 +159,7 @@ const TickRecord& Episode::finish_tick(const Eigen::Vector4d& u, const Belief* b
     }
   }
 
+  if (options_.redraw && world_->tick() == options_.redraw->tick) world_->redraw_noise(options_.redraw->draw);
   world_->step(u);
   return record_;
 }

@@ -39,6 +39,7 @@ struct EpisodeOptions {
   bool keep_particles = true;      // copy the predictor's particles into the records (for drawing)
   bool measure_time = true;        // wall-clock tick_ms; off gives 0 so logs are byte-reproducible
   FaultInjection faults;           // test hook; empty in a real run
+  std::optional<NoiseRedraw> redraw;  // none: the seed's own noise throughout
 };
 
 // The robot's knowledge of the episode, for a planner: built from the scene and the world's told phi.

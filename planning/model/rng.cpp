@@ -21,8 +21,12 @@ Rng::Rng(std::uint64_t seed) {
   for (auto& s : s_) s = splitmix64(sm);
 }
 
-Rng::Rng(std::uint64_t seed, Stream stream)
-    : Rng(seed ^ (0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(stream))) {}
+Rng::Rng(std::uint64_t seed, Stream stream) : Rng(seed, stream, 0) {}
+
+// Each draw moves the seed by another odd multiplier than the streams', so (stream, draw) pairs do
+// not collide for small numbers; splitmix64 then spreads the seeds apart.
+Rng::Rng(std::uint64_t seed, Stream stream, std::uint64_t draw)
+    : Rng(seed ^ (0xD1B54A32D192ED03ULL * static_cast<std::uint64_t>(stream)) ^ (0x8CB92BA72F3D8DD7ULL * draw)) {}
 
 std::uint64_t Rng::next() {
   const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;

@@ -20,6 +20,9 @@ class Rng {
  public:
   // The stream for (seed, purpose): different purposes give independent sequences.
   Rng(std::uint64_t seed, Stream stream);
+  // Draw `draw` of that stream: another independent sequence for the same (seed, purpose), for a
+  // what-if of the same episode under other noise. Draw 0 is Rng(seed, stream) itself.
+  Rng(std::uint64_t seed, Stream stream, std::uint64_t draw);
   explicit Rng(std::uint64_t seed);
 
   std::uint64_t next();

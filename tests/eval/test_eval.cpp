@@ -497,9 +497,50 @@ TEST(EvalCommand, BadInputIsRefusedBeforeAnyEpisodeRuns) {
   o = small_options();
   o.settings = {{"solver.iterations", 0}};
   expect_refused(o, "--set: solver.iterations: 0 is out of range");
+  o = small_options();
+  o.redraw = NoiseRedraw{30, 1};  // small_options' scene has 30 ticks, 0..29
+  expect_refused(o, "--redraw: tick 30 is not within the scene's ticks 0..29");
   EXPECT_EQ(episodes, 0);
   // The existing file was not touched.
   EXPECT_EQ(read(dir.file("exists.json")), "{}");
+}
+
+TEST(EvalCommand, RedrawIsParsedAsATickAndADrawOfOneOrMore) {
+  NoiseRedraw d;
+  EXPECT_FALSE(parse_redraw("40:3", d).has_value());
+  EXPECT_EQ(d.tick, 40);
+  EXPECT_EQ(d.draw, 3u);
+  EXPECT_FALSE(parse_redraw("0:18446744073709551", d).has_value());
+  EXPECT_EQ(d.draw, 18446744073709551u);
+  for (const char* bad : {"40", "40:0", ":1", "40:", "-1:2", "4.5:1", "40:1:2", "a:b", ""}) {
+    NoiseRedraw e;
+    const auto p = parse_redraw(bad, e);
+    ASSERT_TRUE(p.has_value()) << bad;
+    EXPECT_NE(p->find("is not K:D, a tick K >= 0 and a draw D >= 1"), std::string::npos) << *p;
+  }
+}
+
+// A redrawn evaluation is paired with the seeds' own: every trial the same up to the tick (here the
+// calibration tick 0's forecast), its outcome from another future; and its JSON says so.
+TEST(Evaluation, RedrawKeepsEachTrialsPastAndRecordsItsNoise) {
+  EvalOptions o = small_options();
+  o.planners = {"ekf-pf"};
+  o.scene.wind.turbulence = 0.8;
+  const EvalResult own = run_evaluation(o.scene, o);
+  o.redraw = NoiseRedraw{5, 1};
+  const EvalResult other = run_evaluation(o.scene, o);
+  ASSERT_EQ(own.detail.size(), other.detail.size());
+  int eps_differ = 0;
+  for (std::size_t k = 0; k < own.detail.size(); ++k) {
+    EXPECT_EQ(other.detail[k].p_catch[0], own.detail[k].p_catch[0]) << k;
+    eps_differ += other.detail[k].eps != own.detail[k].eps;
+  }
+  EXPECT_EQ(eps_differ, static_cast<int>(own.detail.size()));
+  const EvalResult back = parse_result(to_json_text(other), "other");
+  ASSERT_TRUE(back.redraw.has_value());
+  EXPECT_EQ(*back.redraw, (NoiseRedraw{5, 1}));
+  EXPECT_FALSE(parse_result(to_json_text(own), "own").redraw.has_value());
+  EXPECT_NE(table_text(other).find("noise redrawn from tick 5 on (draw 1)"), std::string::npos);
 }
 
 TEST(EvalCommand, ProgressBarOnlyWhenAsked) {
@@ -570,6 +611,11 @@ TEST(EvalJson, ABrokenFieldIsNamedWithWhatWasExpected) {
   EXPECT_EQ(error_of([](nlohmann::json& j) { j["shard"] = 3; }), "s.json: shard: expected an object");
   EXPECT_EQ(error_of([](nlohmann::json& j) { j["seed"] = -7; }), "s.json: seed: expected a whole number >= 0");
   EXPECT_EQ(error_of([](nlohmann::json& j) { j["interrupted"] = "no"; }), "s.json: interrupted: expected true or false");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["redraw"] = {{"tick", 80}, {"draw", 1}}; }),
+            "s.json: redraw.tick: expected a tick within the scene's ticks 0..79");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["redraw"] = {{"tick", 40}, {"draw", 0}}; }),
+            "s.json: redraw.draw: expected a draw of 1 or more (0 is the seeds' own noise)");
+  EXPECT_EQ(error_of([](nlohmann::json& j) { j["redraw"] = {{"tick", 40}, {"draw", 1}}; }), "");
   // Keys beside the six contact counts are passed over (a later version may count more pairs).
   EXPECT_EQ(error_of([](nlohmann::json& j) { j["trials_detail"][0]["contacts"]["link_wall"] = 1; }), "");
 }
@@ -604,6 +650,22 @@ TEST_F(Merge, AcceptsShardsThatCoverEveryTrialOnce) {
   std::ostringstream out2, err2;
   EXPECT_EQ(eval_merge_command({a, b}, dir_.file("merged.json"), false, out2, err2), 2);
   EXPECT_EQ(eval_merge_command({a, b}, dir_.file("merged.json"), true, out2, err2), 0);
+}
+
+TEST_F(Merge, RejectsShardsOfOtherNoiseAndKeepsTheRedrawOfMatchingOnes) {
+  EvalResult a = fake_shard(0, 2), b = fake_shard(1, 2);
+  a.redraw = b.redraw = NoiseRedraw{40, 2};
+  std::ostringstream out, err;
+  ASSERT_EQ(eval_merge_command({write("a.json", a), write("b.json", b)}, dir_.file("same.json"), false, out, err), 0)
+      << err.str();
+  const EvalResult m = parse_result(read(dir_.file("same.json")), "same");
+  ASSERT_TRUE(m.redraw.has_value());
+  EXPECT_EQ(m.redraw->tick, 40);
+  EXPECT_EQ(m.redraw->draw, 2u);
+  b.redraw = NoiseRedraw{40, 3};
+  expect_refused({write("a.json", a), write("b.json", b)}, "noise (redrawn from tick 40, draw 3) differs");
+  b.redraw.reset();
+  expect_refused({write("a.json", a), write("b.json", b)}, "noise (the seeds' own) differs");
 }
 
 TEST_F(Merge, RejectsAMissingShard) { expect_refused({write("a.json", fake_shard(0, 2))}, "in no shard"); }

@@ -1,7 +1,9 @@
 // Seeded streams: reproducible, independent per purpose, and with the right moments.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "planning/model/rng.hpp"
 
@@ -18,6 +20,19 @@ TEST(Rng, StreamsOfOneSeedDiffer) {
   int equal = 0;
   for (int i = 0; i < 1000; ++i) equal += a.next() == b.next();
   EXPECT_EQ(equal, 0);
+}
+
+TEST(Rng, DrawZeroIsTheStreamItselfAndEveryOtherDrawIsAnotherSequence) {
+  Rng a(42, Stream::kTurbulence), b(42, Stream::kTurbulence, 0);
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.next(), b.next());
+  // The first output of every (stream, draw) pair of small numbers, and of the plain seeds near 42:
+  // no two alike (a collision would make two "independent" futures, or a future and a stream, one).
+  std::vector<std::uint64_t> first;
+  for (std::uint64_t s = 1; s <= 6; ++s)
+    for (std::uint64_t d = 0; d <= 16; ++d) first.push_back(Rng(42, static_cast<Stream>(s), d).next());
+  for (std::uint64_t seed = 30; seed <= 54; ++seed) first.push_back(Rng(seed).next());
+  std::sort(first.begin(), first.end());
+  EXPECT_EQ(std::adjacent_find(first.begin(), first.end()), first.end());
 }
 
 TEST(Rng, NormalHasZeroMeanAndUnitVariance) {
