@@ -15,8 +15,9 @@ EnvEpisode::EnvEpisode(const Scene& scene, const EnvSettings& settings)
 
 EnvEpisode::~EnvEpisode() = default;
 
-void EnvEpisode::reset(std::uint64_t seed, const std::string& planner) {
+void EnvEpisode::reset(std::uint64_t seed, const std::string& planner, const std::optional<NoiseRedraw>& redraw) {
   EpisodeOptions eo;
+  eo.redraw = redraw;
   eo.planner = planner;
   eo.external_planner = true;
   eo.seed = seed;
@@ -95,9 +96,10 @@ void EnvEpisode::observation(double* out) const {
   out[layout_.time_left()] = (w.ticks() - w.tick()) * scene_.dt;
 }
 
-EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy) {
+EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy,
+                                  const std::optional<NoiseRedraw>& redraw) {
   EnvEpisode env(scene, EnvSettings{});
-  env.reset(seed, name);
+  env.reset(seed, name, redraw);
   double obs[kMaxRobotStates + 6];
   const int n = env.layout().size();
   while (!env.done()) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/sim/episode.hpp"
@@ -51,8 +52,9 @@ class EnvEpisode {
   EnvSettings& settings() { return settings_; }
 
   // Starts the episode of seed `seed` and draws o(0). `planner` names who chooses the commands in
-  // the records and the summary (a Planner's name, or "policy").
-  void reset(std::uint64_t seed, const std::string& planner);
+  // the records and the summary (a Planner's name, or "policy"). `redraw`: the seed's episode up to
+  // its tick, then other noise (NoiseRedraw, `balloon eval --redraw`).
+  void reset(std::uint64_t seed, const std::string& planner, const std::optional<NoiseRedraw>& redraw = std::nullopt);
   bool started() const { return episode_ != nullptr; }
   bool done() const { return episode_ && episode_->done(); }
   int tick() const { return episode_ ? episode_->tick() : 0; }
@@ -105,7 +107,8 @@ class EnvEpisode {
 // A whole episode of seed `seed` driven by `policy` (the observation, layout().size() entries ->
 // the command), recorded as `name`: the summary `balloon eval` takes from run_episode.
 using Policy = std::function<Eigen::Vector4d(const double* observation, int size)>;
-EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy);
+EpisodeSummary run_policy_episode(const Scene& scene, std::uint64_t seed, const std::string& name, const Policy& policy,
+                                  const std::optional<NoiseRedraw>& redraw = std::nullopt);
 
 // Builds what a planner takes from an observation vector of `layout` at an episode of T ticks and
 // tick length dt: tick = T - round(time_left / dt), the observation and the robot state.

@@ -8,7 +8,7 @@ from .scenes import load_scene
 
 
 def evaluate(policy, scene="paper", trials=100, seed=1, jobs=0, *, name=None, factory=False,
-             settings=None, json=None):
+             settings=None, redraw=None, json=None):
     """Runs `trials` seeded trials (trial i on seed + i, the episode of `balloon run --seed`) and
     returns the `balloon eval --json` document as a dict (same keys, same statistics).
 
@@ -18,6 +18,8 @@ def evaluate(policy, scene="paper", trials=100, seed=1, jobs=0, *, name=None, fa
     jobs: worker threads (0: all cores). The registry's planners run in C++ in parallel; a Python
         policy's episodes run on the workers too, its calls one at a time under the GIL.
     settings: the planners' setting overrides, {"solver.iterations": 7} (`--set`).
+    redraw: (K, D): every trial as its seed has it up to tick K, then under draw D >= 1 of the
+        world's noise, another future of the same past (`--redraw K:D`, docs/evaluation.md).
     json: also write the document there (atomically), for `balloon eval merge`, `--plot`, `--table`.
     Ctrl-C raises KeyboardInterrupt once the episodes in flight have stopped.
     """
@@ -42,7 +44,14 @@ def evaluate(policy, scene="paper", trials=100, seed=1, jobs=0, *, name=None, fa
     if not isinstance(trials, int) or trials < 1:
         raise ValueError(f"trials: {trials!r} (expected a whole number >= 1)")
     items_settings = [f"{k}={v}" for k, v in (settings or {}).items()]
-    text = _eval.evaluate(load_scene(scene), planners, policies, trials, int(seed), int(jobs), items_settings)
+    if redraw is not None:
+        if (not isinstance(redraw, (tuple, list)) or len(redraw) != 2
+                or not all(isinstance(v, int) and not isinstance(v, bool) for v in redraw)
+                or redraw[0] < 0 or redraw[1] < 1):
+            raise ValueError(f"redraw: {redraw!r} (expected (K, D), a tick K and a draw D >= 1)")
+        redraw = (int(redraw[0]), int(redraw[1]))
+    text = _eval.evaluate(load_scene(scene), planners, policies, trials, int(seed), int(jobs), items_settings,
+                          redraw)
     if json is not None:
         path = os.fspath(json)
         tmp = f"{path}.partial-{os.getpid()}"

@@ -30,7 +30,8 @@ struct Stopped : std::runtime_error {
 
 // policies: name -> a callable (trial, seed) -> policy (obs -> action), called under the GIL.
 std::string evaluate(const Scene& scene, const std::vector<std::string>& planners, const py::dict& policies, int trials,
-                     std::uint64_t seed, int jobs, const std::vector<std::string>& settings) {
+                     std::uint64_t seed, int jobs, const std::vector<std::string>& settings,
+                     const std::optional<std::pair<int, std::uint64_t>>& redraw) {
   // pybind11 loads numpy's C API on first use, behind a function-local static: a worker thread
   // doing so would import numpy while another waits on that static holding the GIL (a deadlock).
   // So the main thread loads it first.
@@ -41,6 +42,13 @@ std::string evaluate(const Scene& scene, const std::vector<std::string>& planner
   o.seed = seed;
   o.jobs = jobs;
   if (auto p = parse_overrides(settings, o.settings)) throw py::value_error("settings: " + *p);
+  if (redraw) {
+    if (redraw->first < 0 || redraw->first >= scene.ticks() || redraw->second < 1)
+      throw py::value_error("redraw: (" + std::to_string(redraw->first) + ", " + std::to_string(redraw->second) +
+                            ") is not (K, D) with a tick K in the scene's 0.." + std::to_string(scene.ticks() - 1) +
+                            " and a draw D >= 1");
+    o.redraw = NoiseRedraw{redraw->first, redraw->second};
+  }
   std::atomic<bool> stop{false};
   o.stop = &stop;
   for (const auto& kv : policies) {
@@ -66,7 +74,7 @@ std::string evaluate(const Scene& scene, const std::vector<std::string>& planner
         std::copy(obs, obs + n, observation.mutable_data());
         return action_from(held.policy(observation));
       };
-      return run_policy_episode(s, eo.seed, name, act);
+      return run_policy_episode(s, eo.seed, name, act, eo.redraw);
     };
   }
 
@@ -118,5 +126,5 @@ PYBIND11_MODULE(_eval, m) {
   m.doc() = "balloon_catch's evaluation runner (balloon eval), loaded on the first evaluate()";
   py::module_::import("balloon_catch._core");  // registers Scene
   m.def("evaluate", &evaluate, py::arg("scene"), py::arg("planners"), py::arg("policies"), py::arg("trials"),
-        py::arg("seed"), py::arg("jobs"), py::arg("settings"));
+        py::arg("seed"), py::arg("jobs"), py::arg("settings"), py::arg("redraw"));
 }

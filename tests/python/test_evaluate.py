@@ -1,6 +1,7 @@
 """evaluate(): balloon eval's runner from Python, for the registry's planners and Python policies."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -36,6 +37,32 @@ def test_a_planner_evaluates_to_the_document_of_balloon_eval(tmp_path):
 
 def zero_policy(obs):
     return np.zeros(4)
+
+
+def test_redrawn_futures_evaluate_as_balloon_eval_redraw_and_keep_each_trials_past(tmp_path):
+    path = tmp_path / "redrawn.json"
+    run_balloon("eval", "--scene", SCENES / "gusty.yaml", "--planners", "ekf-pf", "--trials", 3,
+                "--seed", 5, "--jobs", 2, "--redraw", "40:2", "--json", path)
+    expected = json.loads(path.read_text())
+    got = balloon_catch.evaluate("ekf-pf", str(SCENES / "gusty.yaml"), trials=3, seed=5, jobs=2, redraw=(40, 2))
+    assert got["redraw"] == {"tick": 40, "draw": 2}
+    assert untimed(got) == untimed(expected)
+    own = balloon_catch.evaluate("ekf-pf", str(SCENES / "gusty.yaml"), trials=3, seed=5, jobs=2)
+    assert "redraw" not in own
+    for a, b in zip(own["trials_detail"], got["trials_detail"]):
+        assert a["p_catch"][:2] == b["p_catch"][:2]  # ticks 0 and 40: the same past
+        assert a["eps"] != b["eps"]                   # another future
+    # A policy of Python's meets the same redrawn world: standing still, it sees the balloon go elsewhere.
+    still = balloon_catch.evaluate(zero_policy, "gusty", trials=2, seed=5, redraw=(10, 1))
+    plain = balloon_catch.evaluate(zero_policy, "gusty", trials=2, seed=5)
+    assert [t["eps"] for t in still["trials_detail"]] != [t["eps"] for t in plain["trials_detail"]]
+
+
+@pytest.mark.parametrize("redraw, needle", [((80, 1), "a tick K in the scene's 0..79"),
+                                            ((40, 0), "a draw D >= 1"), ((40,), "expected (K, D)")])
+def test_a_bad_redraw_is_refused_naming_what_was_expected(redraw, needle):
+    with pytest.raises(ValueError, match=re.escape(needle)):
+        balloon_catch.evaluate("naive", "paper", trials=1, redraw=redraw)
 
 
 def test_a_python_policy_runs_the_episodes_of_the_environment():
