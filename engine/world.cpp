@@ -632,6 +632,13 @@ Observation World::observe() {
 
 void World::step(const Eigen::Vector4d& u) { impl_->step(u); }
 
+std::optional<std::string> redraw_problem(const NoiseRedraw& redraw, int ticks) {
+  if (redraw.tick < 0 || redraw.tick >= ticks)
+    return "tick " + std::to_string(redraw.tick) + " is not within the scene's ticks 0.." + std::to_string(ticks - 1);
+  if (redraw.draw < 1) return "draw 0 is the seed's own noise (expected a draw of 1 or more)";
+  return std::nullopt;
+}
+
 void World::redraw_noise(std::uint64_t draw) {
   Impl& w = *impl_;
   w.observation_rng = Rng(w.seed, Stream::kObservation, draw);

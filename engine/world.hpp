@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "engine/scene.hpp"
@@ -57,6 +58,10 @@ struct NoiseRedraw {
   std::uint64_t draw = 1;
   bool operator==(const NoiseRedraw& o) const { return tick == o.tick && draw == o.draw; }
 };
+
+// What is wrong with `redraw` for an episode of `ticks` ticks (a tick outside 0..ticks-1, draw 0),
+// as text; nothing when it is right.
+std::optional<std::string> redraw_problem(const NoiseRedraw& redraw, int ticks);
 
 class World {
  public:

@@ -171,10 +171,11 @@ int eval_command(const EvalOptions& o, std::ostream& out, std::ostream& err) {
       return kBadInput;
     }
   }
-  if (o.redraw && o.redraw->tick >= scene.ticks()) {
-    err << who << ": --redraw: tick " << o.redraw->tick << " is not within the scene's ticks 0.." << scene.ticks() - 1
-        << "\n";
-    return kBadInput;
+  if (o.redraw) {
+    if (const auto p = redraw_problem(*o.redraw, scene.ticks())) {
+      err << who << ": --redraw: " << *p << "\n";
+      return kBadInput;
+    }
   }
   if (auto p = outputs_problem(
           {{o.json_path, "json"}, {o.csv_path, "csv"}, {o.table_path, "table"}, {o.plot_path, "plot"}}, o.force)) {

@@ -45,6 +45,8 @@ Episode::Episode(const Scene& scene, const EpisodeOptions& options)
       oracle_world_(std::make_unique<BalloonOnlyWorld>(scene_)),
       control_limit_(with_robot_model(scene_.robot, scene_.dt,
                                       [](const auto& model) { return Eigen::Vector4d(model.control_limit()); })) {
+  if (options.redraw)
+    if (const auto p = redraw_problem(*options.redraw, ticks())) throw std::invalid_argument("Episode: redraw: " + *p);
   if (options.external_planner)
     planner_name_ = options.planner;
   else

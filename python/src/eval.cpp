@@ -43,11 +43,8 @@ std::string evaluate(const Scene& scene, const std::vector<std::string>& planner
   o.jobs = jobs;
   if (auto p = parse_overrides(settings, o.settings)) throw py::value_error("settings: " + *p);
   if (redraw) {
-    if (redraw->first < 0 || redraw->first >= scene.ticks() || redraw->second < 1)
-      throw py::value_error("redraw: (" + std::to_string(redraw->first) + ", " + std::to_string(redraw->second) +
-                            ") is not (K, D) with a tick K in the scene's 0.." + std::to_string(scene.ticks() - 1) +
-                            " and a draw D >= 1");
     o.redraw = NoiseRedraw{redraw->first, redraw->second};
+    if (const auto p = redraw_problem(*o.redraw, scene.ticks())) throw py::value_error("redraw: " + *p);
   }
   std::atomic<bool> stop{false};
   o.stop = &stop;

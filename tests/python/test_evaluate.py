@@ -58,7 +58,7 @@ def test_redrawn_futures_evaluate_as_balloon_eval_redraw_and_keep_each_trials_pa
     assert [t["eps"] for t in still["trials_detail"]] != [t["eps"] for t in plain["trials_detail"]]
 
 
-@pytest.mark.parametrize("redraw, needle", [((80, 1), "a tick K in the scene's 0..79"),
+@pytest.mark.parametrize("redraw, needle", [((80, 1), "tick 80 is not within the scene's ticks 0..79"),
                                             ((40, 0), "a draw D >= 1"), ((40,), "expected (K, D)")])
 def test_a_bad_redraw_is_refused_naming_what_was_expected(redraw, needle):
     with pytest.raises(ValueError, match=re.escape(needle)):

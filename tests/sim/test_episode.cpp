@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "app/sim/episode.hpp"
@@ -109,6 +111,25 @@ TEST(Episode, RedrawWithoutTurbulenceChangesOnlyTheObservationsAtFirst) {
   const double e_other = (other[K + 1].observation - other[K + 1].balloon).norm();
   EXPECT_LT(e_own, 6.0 * sigma);
   EXPECT_LT(e_other, 6.0 * sigma);
+}
+
+TEST(Episode, ARedrawOutsideTheEpisodeIsRefusedNamingItsTicks) {
+  EpisodeOptions o;
+  o.planner = "naive";
+  for (const NoiseRedraw& bad : {NoiseRedraw{80, 1}, NoiseRedraw{-1, 1}, NoiseRedraw{10, 0}}) {
+    o.redraw = bad;
+    try {
+      Episode e(paper_scene(), o);
+      ADD_FAILURE() << "accepted tick " << bad.tick << ", draw " << bad.draw;
+    } catch (const std::invalid_argument& err) {
+      const std::string what = err.what();
+      EXPECT_TRUE(what.find("the scene's ticks 0..79") != std::string::npos ||
+                  what.find("expected a draw of 1 or more") != std::string::npos)
+          << what;
+    }
+  }
+  o.redraw = NoiseRedraw{79, 1};  // the last tick: its kick is the last the world draws
+  EXPECT_NO_THROW(run_episode(paper_scene(), o));
 }
 
 TEST(Episode, NeesMatchesAHandWorkedValue) {
