@@ -121,8 +121,9 @@ void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0,
   // Joints: each in its own axis (controls 2 and 3), to rest where they are, or at the configuration
   // that holds the end effector `extension` ahead of the base: the elbow on the side it is on now,
   // the shoulder the nearest turn to where it is.
-  double joint_target[2] = {0.0, 0.0};  // displacements from x0, with extension > 0
-  if (extension > 0.0) {
+  const bool unfold = extension > 0.0;
+  double joint_target[2] = {0.0, 0.0};  // displacements from x0, when unfolding
+  if (unfold) {
     const double l1 = p.links[0], l2 = p.links[1];
     const double c2 = std::clamp((extension * extension - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0);
     const double theta2 = std::copysign(std::acos(c2), x0[dx::kTheta2]);
@@ -135,14 +136,16 @@ void reach_guess(const DifferentialArm& robot, const DifferentialArm::State& x0,
     Vec4 dir = Vec4::Zero();
     dir[2 + j] = 1.0;
     const Equality to_target[2] = {{n, false, joint_target[j]}, stop};
-    const bool unfold = extension > 0.0;
     add_min_energy(n, dt, 0.0, x0[dx::kDTheta1 + j], unfold ? to_target : &stop, unfold ? 2 : 1, dir, out);
   }
   DifferentialArm::State x = x0;
   for (int t = 0; t < n; ++t) x = robot.step(x, out[static_cast<std::size_t>(t)]);
-  // The arm as it will be, in the base's frame: FK_E - p_R = R(psi) local.
-  const double t1 = x[dx::kTheta1], t12 = x[dx::kTheta1] + x[dx::kTheta2];
-  const Vec2 local = p.links[0] * Vec2(std::cos(t1), std::sin(t1)) + p.links[1] * Vec2(std::cos(t12), std::sin(t12));
+  // The arm as it will be, in the base's frame, FK_E - p_R = R(psi) local: the planar arm's forward
+  // kinematics (robot_model's) with the base at the origin, heading along x.
+  Vec8 arm = Vec8::Zero();
+  arm[rx::kTheta1] = x[dx::kTheta1];
+  arm[rx::kTheta2] = x[dx::kTheta2];
+  const Vec2 local = end_effector(p, arm);
   const Vec2 p0 = x0.head<2>();
   // The heading psi from which driving straight ends on target = goal - R(psi) local, psi pointing at
   // the target: a fixed point, found from the goal's direction in a few steps (it contracts while the
